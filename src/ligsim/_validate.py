@@ -1,0 +1,77 @@
+"""One message template for every rule a user's input can break: ``what: where: rule; got``."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from typing import Any
+
+from pydantic import ValidationError
+
+from ligsim._errors import ModelError
+from ligsim.laws import LINE_LAWS
+
+__all__ = ["format_problem", "model_error", "pydantic_problems"]
+
+Problem = tuple[str, str, Any]
+
+
+def format_problem(source: str, path: str, rule: str, got: Any) -> str:
+    """``source: path: rule; got value`` — the one message format of ligsim."""
+    shown = "nothing" if got is _MISSING else repr(got)
+    if isinstance(got, float) and math.isnan(got):
+        shown = "nan"
+    return f"{source}: {path}: {rule}; got {shown}"
+
+
+def model_error(source: str, problems: Iterable[Problem]) -> ModelError:
+    """One :class:`ModelError` listing every problem, one per line."""
+    return ModelError("\n".join(format_problem(source, *p) for p in problems))
+
+
+_MISSING = object()
+
+_RULES = {
+    "missing": "required field is missing",
+    "extra_forbidden": "unknown field",
+    "finite_number": "must be finite",
+    "float_parsing": "must be a number",
+    "float_type": "must be a number",
+    "string_type": "must be a string",
+    "dict_type": "must be a mapping",
+    "list_type": "must be a list",
+    "tuple_type": "must be a list of 3 numbers",
+    "too_short": "is too short",
+    "too_long": "is too long",
+}
+
+
+def _rule(error: dict) -> str:
+    kind, ctx = error["type"], error.get("ctx", {})
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        op = {"greater_than": ">", "greater_than_equal": ">=", "less_than": "<"}.get(kind, "<=")
+        bound = next(iter(ctx.values()))
+        return f"must be {op} {bound:g}"
+    if kind == "literal_error":
+        return f"must be one of {ctx['expected']}"
+    if kind == "union_tag_invalid":
+        return f"unknown law; expected one of {', '.join(LINE_LAWS)}"
+    if kind == "union_tag_not_found":
+        return f"needs a 'type' naming a law: {', '.join(LINE_LAWS)}"
+    if kind == "value_error":
+        return str(ctx.get("error", error["msg"]))
+    return _RULES.get(kind, error["msg"][0].lower() + error["msg"][1:])
+
+
+def pydantic_problems(exc: ValidationError) -> list[Problem]:
+    """Translate pydantic's errors into ``(key.path, rule, got)`` problems."""
+    problems = []
+    for error in exc.errors():
+        # Discriminated unions put the law's name in the location: drop it.
+        loc = [str(p) for p in error["loc"] if not (isinstance(p, str) and p in _LAW_TAGS)]
+        got = _MISSING if error["type"] == "missing" else error.get("input")
+        problems.append((".".join(loc) or "(document)", _rule(error), got))
+    return problems
+
+
+_LAW_TAGS = {f"{name}" for name in LINE_LAWS} | {"function-after[_quadratic_only_for_quadratic()]"}

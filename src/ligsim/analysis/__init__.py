@@ -1,0 +1,1 @@
+"""Validation statistics and study-level analysis of ligsim results."""

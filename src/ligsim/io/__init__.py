@@ -1,0 +1,1 @@
+"""Edges: files in and out (YAML models, tables)."""

@@ -1,0 +1,175 @@
+"""Force–length laws of line elements (ligaments, passive muscles, constant forces).
+
+A law maps an element's length ``L`` (m) and its slack length ``L0`` (m) to a tension
+(N, positive pulls the ends together) and to a stored elastic energy (J) whose derivative
+with respect to ``L`` is that tension. Laws are pure ``jax.numpy`` functions that broadcast
+over arrays of any shape; their parameters are keyword arguments of the same shape.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any, Protocol
+
+import jax.numpy as jnp
+
+__all__ = [
+    "LINE_LAWS",
+    "Blankevoort1991",
+    "ConstantForce",
+    "LineLaw",
+    "LinearTensionSpring",
+    "Thelen2003PassiveMuscle",
+]
+
+Array = Any
+
+
+class LineLaw(Protocol):
+    """What every line-element law provides."""
+
+    name: str
+    #: Law parameters: (name, unit kind, default or None if required, must be positive).
+    #: Unit kinds are "force", "force/length" or "1"; files give them in the file's units.
+    parameters: tuple[tuple[str, str, float | None, bool], ...]
+    #: Whether the law needs a slack (or neutral) length.
+    needs_slack: bool
+
+    def force(self, length: Array, slack_length: Array, **params: Array) -> Array:
+        """Tension (N) at ``length`` (m)."""
+
+    def energy(self, length: Array, slack_length: Array, **params: Array) -> Array:
+        """Stored energy (J) at ``length`` (m); ``d energy / d length == force``."""
+
+
+@dataclass(frozen=True)
+class _Blankevoort1991:
+    r"""Blankevoort & Huiskes (1991) ligament: quadratic toe region, then linear.
+
+    .. math::
+
+        f(\varepsilon) = \begin{cases}
+            0 & \varepsilon < 0 \\
+            k\,\varepsilon^2 / (4\varepsilon_l) & 0 \le \varepsilon \le 2\varepsilon_l \\
+            k\,(\varepsilon - \varepsilon_l) & \varepsilon > 2\varepsilon_l
+        \end{cases}
+        \qquad \varepsilon = L/L_0 - 1
+
+    Force and stiffness are continuous at :math:`2\varepsilon_l`. ``stiffness`` ``k`` is in
+    N per unit strain; ``eps_l`` defaults to 0.03 (seed 001; Blankevoort et al. 1991).
+    OpenSim's ``Blankevoort1991Ligament.transition_strain`` is :math:`2\varepsilon_l` (0.06).
+    The zero-load length follows from a reference strain :math:`\varepsilon_r` measured at a
+    reference pose: :math:`L_0 = L_r / (1 + \varepsilon_r)`.
+
+    Energy: :math:`L_0 k \varepsilon^3/(12\varepsilon_l)` in the toe region and
+    :math:`L_0 k [(\varepsilon-\varepsilon_l)^2/2 + \varepsilon_l^2/6]` above it.
+
+    References
+    ----------
+    Blankevoort L, Huiskes R (1991) Ligament-bone interaction in a three-dimensional model
+    of the knee. J Biomech Eng 113:263-269.
+    """
+
+    name: str = "Blankevoort1991"
+    parameters: tuple = (("stiffness", "force", None, True), ("eps_l", "1", 0.03, True))
+    needs_slack: bool = True
+
+    def force(self, length, slack_length, *, stiffness, eps_l):  # noqa: D102
+        strain = length / slack_length - 1.0
+        toe = stiffness * strain**2 / (4.0 * eps_l)
+        linear = stiffness * (strain - eps_l)
+        return jnp.where(strain <= 0.0, 0.0, jnp.where(strain <= 2.0 * eps_l, toe, linear))
+
+    def energy(self, length, slack_length, *, stiffness, eps_l):  # noqa: D102
+        strain = length / slack_length - 1.0
+        toe = stiffness * strain**3 / (12.0 * eps_l)
+        linear = stiffness * ((strain - eps_l) ** 2 / 2.0 + eps_l**2 / 6.0)
+        per_strain = jnp.where(strain <= 0.0, 0.0, jnp.where(strain <= 2.0 * eps_l, toe, linear))
+        return slack_length * per_strain
+
+
+@dataclass(frozen=True)
+class _LinearTensionSpring:
+    r"""Linear tension-only spring: :math:`f = k \max(L - L_0, 0)`, ``stiffness`` in N/m.
+
+    Energy :math:`k \max(L-L_0, 0)^2 / 2`. Zero force at and below the slack length.
+    """
+
+    name: str = "LinearTensionSpring"
+    parameters: tuple = (("stiffness", "force/length", None, True),)
+    needs_slack: bool = True
+
+    def force(self, length, slack_length, *, stiffness):  # noqa: D102
+        return stiffness * jnp.maximum(length - slack_length, 0.0)
+
+    def energy(self, length, slack_length, *, stiffness):  # noqa: D102
+        return 0.5 * stiffness * jnp.maximum(length - slack_length, 0.0) ** 2
+
+
+@dataclass(frozen=True)
+class _Thelen2003PassiveMuscle:
+    r"""Thelen (2003) exponential passive muscle force, normalised to a neutral length.
+
+    .. math::
+
+        f = F_{max} \frac{\exp(k_{PE}(\tilde l - 1)/\varepsilon_0) - 1}{\exp(k_{PE}) - 1},
+        \qquad \tilde l = L / L_n \ge 1, \quad f = 0 \text{ for } \tilde l < 1
+
+    The slack length plays the neutral length :math:`L_n` (passive force starts there).
+    Defaults ``shape`` :math:`k_{PE} = 4` and ``eps0`` :math:`\varepsilon_0 = 0.6` (the
+    strain at which :math:`f = F_{max}`) are Gait2392's ``KshapePassive`` and
+    ``FmaxMuscleStrain``; ``max_force`` is in N.
+
+    References
+    ----------
+    Thelen DG (2003) Adjustment of muscle mechanics model parameters to simulate dynamic
+    contractions in older adults. J Biomech Eng 125:70-77.
+    """
+
+    name: str = "Thelen2003PassiveMuscle"
+    parameters: tuple = (
+        ("max_force", "force", None, True),
+        ("shape", "1", 4.0, True),
+        ("eps0", "1", 0.6, True),
+    )
+    needs_slack: bool = True
+
+    def force(self, length, slack_length, *, max_force, shape, eps0):  # noqa: D102
+        stretch = jnp.maximum(length / slack_length - 1.0, 0.0)
+        return max_force * jnp.expm1(shape * stretch / eps0) / jnp.expm1(shape)
+
+    def energy(self, length, slack_length, *, max_force, shape, eps0):  # noqa: D102
+        stretch = jnp.maximum(length / slack_length - 1.0, 0.0)
+        scale = max_force / jnp.expm1(shape)
+        integral = eps0 / shape * jnp.expm1(shape * stretch / eps0) - stretch
+        return scale * slack_length * integral
+
+
+@dataclass(frozen=True)
+class _ConstantForce:
+    r"""Constant tension :math:`f = F` (N) along the element's path, whatever its length.
+
+    Energy :math:`F L`, so that :math:`dE/dL = F`. Models hamstring loads held by a rig.
+    """
+
+    name: str = "ConstantForce"
+    parameters: tuple = (("force", "force", None, False),)
+    needs_slack: bool = False
+
+    def force(self, length, slack_length, *, force):  # noqa: D102
+        return force + 0.0 * length
+
+    def energy(self, length, slack_length, *, force):  # noqa: D102
+        return force * length
+
+
+Blankevoort1991 = _Blankevoort1991()
+LinearTensionSpring = _LinearTensionSpring()
+Thelen2003PassiveMuscle = _Thelen2003PassiveMuscle()
+ConstantForce = _ConstantForce()
+
+#: Registry used by the model schema: ``law: {type: Blankevoort1991, ...}``.
+LINE_LAWS: dict[str, LineLaw] = {
+    law.name: law
+    for law in (Blankevoort1991, LinearTensionSpring, Thelen2003PassiveMuscle, ConstantForce)
+}

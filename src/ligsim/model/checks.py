@@ -1,0 +1,79 @@
+"""Cross-reference rules of a model document that a field-by-field schema cannot state."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+
+from ligsim.model.spec import GROUND, ModelSpec
+
+__all__ = ["semantic_errors"]
+
+Problem = tuple[str, str, object]
+
+
+def semantic_errors(spec: ModelSpec) -> list[Problem]:
+    """Every broken cross-reference as ``(key.path, rule, got)``, in document order."""
+    return [*_body_references(spec), *_joint_tree(spec), *_coordinate_references(spec)]
+
+
+def _body_references(spec: ModelSpec) -> Iterator[Problem]:
+    known = set(spec.bodies) | {GROUND}
+    rule = "must name a body of the model (or ground)"
+    if GROUND in spec.bodies:
+        yield f"bodies.{GROUND}", "is implicit and must not be declared", GROUND
+    for name, joint in spec.joints.items():
+        for field in ("parent", "child"):
+            if getattr(joint, field) not in known:
+                yield f"joints.{name}.{field}", rule, getattr(joint, field)
+    for name, element in spec.elements.items():
+        for i, point in enumerate(element.path):
+            if point.body not in known:
+                yield f"elements.{name}.path.{i}.body", rule, point.body
+    for group in ("landmarks", "loads"):
+        for name, item in getattr(spec, group).items():
+            if item.body not in known:
+                yield f"{group}.{name}.body", rule, item.body
+    for group in ("bushings", "contacts"):
+        for name, item in getattr(spec, group).items():
+            for field in ("body_a", "body_b"):
+                if getattr(item, field) not in known:
+                    yield f"{group}.{name}.{field}", rule, getattr(item, field)
+
+
+def _joint_tree(spec: ModelSpec) -> Iterator[Problem]:
+    parent_of: dict[str, str] = {}
+    for name, joint in spec.joints.items():
+        if joint.child == GROUND:
+            yield f"joints.{name}.child", "ground cannot be a child", joint.child
+        elif joint.child in parent_of:
+            yield f"joints.{name}.child", "each body is the child of one joint only", joint.child
+        else:
+            parent_of[joint.child] = joint.parent
+    for body in spec.bodies:
+        if body not in parent_of:
+            yield f"bodies.{body}", "must be the child of a joint (use a joint with no "
+            "coordinates to weld it)", body
+    for body in parent_of:
+        seen = {body}
+        while (body := parent_of.get(body, GROUND)) != GROUND:
+            if body in seen:
+                yield "joints", "must form a tree rooted at ground; found a loop through", body
+                return
+            seen.add(body)
+
+
+def _coordinate_references(spec: ModelSpec) -> Iterator[Problem]:
+    owner: dict[str, str] = {}
+    for jname, joint in spec.joints.items():
+        for cname in joint.coordinates:
+            if cname in owner:
+                yield (
+                    f"joints.{jname}.coordinates.{cname}",
+                    f"coordinate names must be unique; already in joint {owner[cname]}",
+                    cname,
+                )
+            owner[cname] = jname
+    for name, element in spec.elements.items():
+        for cname in element.reference_pose or {}:
+            if cname not in owner:
+                yield f"elements.{name}.reference_pose", "must name coordinates", cname

@@ -1,0 +1,93 @@
+"""Batched evaluation of a model at given poses: lengths, strains, forces, moment arms and
+generalized forces, with no equilibrium solve (the robot-driven case: every angle known)."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from functools import partial
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ligsim.model.forces import element_forces, generalized_forces
+from ligsim.model.kinematics import element_lengths, moment_arms, slack_lengths
+from ligsim.model.model import Model, Structure
+
+__all__ = ["evaluate_poses", "pose_outputs"]
+
+Array = Any
+
+
+def pose_outputs(structure: Structure, params: Mapping[str, Array], slack: Array, q: Array,
+                 load_values: Array) -> dict[str, Array]:
+    """Outputs at one pose ``q`` (n_coords,): the pure function that ``evaluate_poses`` batches.
+
+    Returns ``lengths, strains, forces`` (n_elements,), ``moment_arms`` (n_elements,
+    n_coords), ``element_generalized_forces`` = ``force * moment_arm`` (n_elements,
+    n_coords) and ``generalized_forces`` (n_coords,) of every element, spring, bushing and
+    load together.
+    """
+    lengths = element_lengths(structure, params, q)
+    forces = element_forces(structure, params, lengths, slack)
+    arms = moment_arms(structure, params, q)
+    safe = jnp.where(slack > 0, slack, 1.0)
+    return {
+        "lengths": lengths,
+        "strains": jnp.where(slack > 0, lengths / safe - 1.0, 0.0),
+        "forces": forces,
+        "moment_arms": arms,
+        "element_generalized_forces": forces[:, None] * arms,
+        "generalized_forces": generalized_forces(structure, params, q, load_values, slack),
+    }
+
+
+@partial(jax.jit, static_argnums=0)
+def _evaluate(structure: Structure, params: Mapping[str, Array], q: Array,
+              load_values: Array) -> dict[str, Array]:
+    slack = slack_lengths(structure, params)
+    out = jax.vmap(partial(pose_outputs, structure, params, slack))(q, load_values)
+    out["slack_lengths"] = slack
+    return out
+
+
+def evaluate_poses(
+    model: Model, q: ArrayLike, *, loads: Mapping[str, ArrayLike] | None = None
+) -> dict[str, NDArray[np.float64]]:
+    """Element and generalized forces of ``model`` at every pose of ``q``.
+
+    Parameters
+    ----------
+    model : Model
+    q : array-like, shape (n, n_coords) or (n_coords,)
+        Every coordinate (rad, m), in ``model.coordinate_names`` order.
+    loads : mapping of str to array-like, optional
+        Values of the model's named loads (N, N·m), scalars or shape (n,).
+
+    Returns
+    -------
+    dict of ndarray
+        See :func:`pose_outputs`; every array gains a leading axis ``n``, plus
+        ``slack_lengths`` (n_elements,) m.
+
+    Examples
+    --------
+    >>> import numpy as np, ligsim
+    >>> from ligsim.model.evaluate import evaluate_poses
+    >>> out = evaluate_poses(ligsim.load_model("hinge-demo"), np.zeros((4, 1)))
+    >>> out["forces"].shape
+    (4, 1)
+    """
+    q = np.atleast_2d(np.asarray(q, dtype=np.float64))
+    n_coords = len(model.coordinate_names)
+    if q.shape[-1] != n_coords or q.ndim != 2:
+        raise ValueError(f"q: must have shape (n, {n_coords}); got {q.shape}")
+    if not np.all(np.isfinite(q)):
+        raise ValueError("q: must be finite; got NaN or infinite values")
+    values = np.tile(np.asarray(model.params["load_value"]), (q.shape[0], 1))
+    for name, v in (loads or {}).items():
+        values[:, model.structure.load_names.index(name)] = np.broadcast_to(v, q.shape[0])
+    params = {k: jnp.asarray(v) for k, v in model.params.items()}
+    return {k: np.asarray(v) for k, v in _evaluate(model.structure, params, q, values).items()}

@@ -1,0 +1,137 @@
+"""Element forces, elastic energy and generalized forces of a model at one pose.
+
+Conservative elements (line elements, bushings, coordinate springs) enter through their
+total elastic energy ``V(q)``; their generalized forces are ``-dV/dq`` by autodiff, which
+makes the tangent stiffness exact and symmetric. External loads enter by virtual work,
+``Q = J_p^T F + J_w^T M``, so follower loads are handled too.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+
+from ligsim.geometry.rotations import cardan_angles
+from ligsim.laws import LINE_LAWS
+from ligsim.laws.bushing import linear_bushing
+from ligsim.laws.coordinate import quadratic_coordinate_stiffness
+from ligsim.model.kinematics import body_poses, element_lengths
+from ligsim.model.model import Structure
+
+__all__ = [
+    "elastic_energy",
+    "element_energies",
+    "element_forces",
+    "external_generalized_forces",
+    "generalized_forces",
+]
+
+Array = Any
+Params = dict[str, Array]
+
+
+def _by_law(structure: Structure, params: Params, lengths: Array, slack: Array, method: str):
+    """Evaluate ``method`` ('force' or 'energy') of each element's law, grouped by law."""
+    out = jnp.zeros_like(lengths)
+    for name, law in LINE_LAWS.items():
+        idx = [i for i, n in enumerate(structure.element_laws) if n == name]
+        if not idx:
+            continue
+        ix = jnp.asarray(idx)
+        kwargs = {p[0]: params[f"law_{p[0]}"][ix] for p in law.parameters}
+        safe_slack = jnp.where(slack[ix] > 0, slack[ix], 1.0)
+        out = out.at[ix].set(getattr(law, method)(lengths[ix], safe_slack, **kwargs))
+    return out
+
+
+def element_forces(structure: Structure, params: Params, lengths: Array, slack: Array) -> Array:
+    """Tension of every line element (N), shape (n_elements,)."""
+    return _by_law(structure, params, lengths, slack, "force")
+
+
+def element_energies(structure: Structure, params: Params, lengths: Array, slack: Array) -> Array:
+    """Elastic energy of every line element (J), shape (n_elements,)."""
+    return _by_law(structure, params, lengths, slack, "energy")
+
+
+def _bushing_energy(structure: Structure, params: Params, poses: tuple[Array, Array]) -> Array:
+    if not structure.bushing_names:
+        return jnp.zeros(())
+    rot, org = poses
+    a, b = (jnp.asarray([pair[k] for pair in structure.bushing_bodies]) for k in (0, 1))
+    ra = rot[a] @ params["bushing_a_R"]
+    rb = rot[b] @ params["bushing_b_R"]
+    pa = org[a] + jnp.einsum("nij,nj->ni", rot[a], params["bushing_a_p"])
+    pb = org[b] + jnp.einsum("nij,nj->ni", rot[b], params["bushing_b_p"])
+    translation = jnp.einsum("nji,nj->ni", ra, pb - pa)
+    rotation = cardan_angles(jnp.swapaxes(ra, -1, -2) @ rb, "xyz")
+    return jnp.sum(
+        linear_bushing(translation, rotation, params["bushing_kt"], params["bushing_kr"])
+    )
+
+
+def _coordinate_energy(structure: Structure, params: Params, q: Array) -> Array:
+    has = jnp.asarray([s != "none" for s in structure.coordinate_stiffness], dtype=float)
+    if not structure.coordinate_names:
+        return jnp.zeros(())
+    _, energy = quadratic_coordinate_stiffness(
+        q, params["coordinate_neutral"], params["coordinate_stiffness"],
+        params["coordinate_quadratic"],
+    )
+    return jnp.sum(has * energy)
+
+
+def elastic_energy(structure: Structure, params: Params, q: Array, slack: Array) -> Array:
+    """Total elastic energy (J) of line elements, bushings and coordinate springs."""
+    lengths = element_lengths(structure, params, q)
+    energy = jnp.sum(element_energies(structure, params, lengths, slack))
+    energy = energy + _bushing_energy(structure, params, body_poses(structure, params, q))
+    return energy + _coordinate_energy(structure, params, q)
+
+
+def _load_vectors(structure: Structure, params: Params, rot: Array, values: Array) -> Array:
+    """Each load's force or moment vector in ground, (n_loads, 3)."""
+    idx = jnp.asarray(structure.load_bodies, int)
+    d = params["load_direction"]
+    follower = jnp.asarray([f == "body" for f in structure.load_frames])[:, None]
+    d = jnp.where(follower, jnp.einsum("nij,nj->ni", rot[idx], d), d)
+    return values[:, None] * d
+
+
+def external_generalized_forces(
+    structure: Structure, params: Params, q: Array, load_values: Array
+) -> Array:
+    """Generalized forces of the named loads by virtual work, shape (n_coords,).
+
+    ``load_values`` (n_loads,) are in N (forces) or N·m (moments).
+    """
+    if not structure.load_names:
+        return jnp.zeros_like(q)
+    idx = jnp.asarray(structure.load_bodies, int)
+    poses = lambda x: body_poses(structure, params, x)  # noqa: E731
+    rot, _ = poses(q)
+    d_rot, d_org = jax.jacfwd(poses)(q)  # (nb,3,3,nc), (nb,3,nc)
+    vectors = _load_vectors(structure, params, rot, load_values)
+    local = params["load_point"]
+    # Velocity Jacobian of each load point, and angular-velocity Jacobian of each body.
+    j_point = jnp.einsum("nijc,nj->nic", d_rot[idx], local) + d_org[idx]
+    w_hat = jnp.einsum("nikc,njk->nijc", d_rot[idx], rot[idx])
+    j_ang = jnp.stack([w_hat[:, 2, 1], w_hat[:, 0, 2], w_hat[:, 1, 0]], axis=1)
+    is_force = jnp.asarray([k == "force" for k in structure.load_kinds])[:, None]
+    jac = jnp.where(is_force[..., None], j_point, j_ang)
+    return jnp.einsum("nic,ni->c", jac, vectors)
+
+
+def generalized_forces(
+    structure: Structure, params: Params, q: Array, load_values: Array, slack: Array
+) -> Array:
+    """Total generalized force on every coordinate (N or N·m), shape (n_coords,).
+
+    ``-dV/dq`` of the elastic energy plus the virtual work of the loads. At equilibrium it
+    vanishes on the free coordinates; on a prescribed coordinate, its negative is the
+    reaction the drive must supply.
+    """
+    elastic = -jax.grad(lambda x: elastic_energy(structure, params, x, slack))(q)
+    return elastic + external_generalized_forces(structure, params, q, load_values)

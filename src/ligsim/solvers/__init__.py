@@ -1,0 +1,22 @@
+"""Equilibrium solvers."""
+
+from ligsim.solvers.equilibrium import (
+    SolverOptions,
+    equilibrium_derivatives,
+    parameter_vector,
+    solve_equilibrium,
+    with_parameters,
+)
+from ligsim.solvers.newton import NewtonOptions, Status
+from ligsim.solvers.result import Equilibrium
+
+__all__ = [
+    "Equilibrium",
+    "NewtonOptions",
+    "SolverOptions",
+    "Status",
+    "equilibrium_derivatives",
+    "parameter_vector",
+    "solve_equilibrium",
+    "with_parameters",
+]

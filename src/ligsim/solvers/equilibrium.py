@@ -1,0 +1,307 @@
+"""Batched quasi-static equilibrium: solve ``Q_free(q) = 0`` for many conditions at once.
+
+A condition is a set of prescribed coordinate values and load values. Every condition of a
+batch is solved by the same compiled, ``vmap``-ed damped Newton; derivatives of any output
+with respect to model parameters come from the implicit function theorem
+(``jax.lax.custom_root``), never from differentiating the iterations.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, replace
+from functools import partial
+from typing import Any, Literal
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from ligsim._errors import ConvergenceError, ProtocolError
+from ligsim.model.forces import element_forces, generalized_forces
+from ligsim.model.kinematics import element_lengths, slack_lengths
+from ligsim.model.model import Model, Structure
+from ligsim.solvers.newton import NewtonOptions, Status, newton_solve
+from ligsim.solvers.result import Equilibrium
+
+__all__ = [
+    "SolverOptions",
+    "equilibrium_derivatives",
+    "parameter_vector",
+    "solve_batch",
+    "solve_equilibrium",
+    "with_parameters",
+]
+
+Array = Any
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Tolerances and Newton settings of an equilibrium solve.
+
+    Attributes
+    ----------
+    tol_force : float
+        Largest residual generalized force on a free translation (N).
+    tol_moment : float
+        Largest residual generalized moment on a free rotation (N·m).
+    newton : NewtonOptions
+        Iteration limit, step limits and line search.
+    """
+
+    tol_force: float = 1e-6
+    tol_moment: float = 1e-6
+    newton: NewtonOptions = NewtonOptions()
+
+
+def _jnp_params(params: Mapping[str, Array]) -> dict[str, Array]:
+    return {k: jnp.asarray(v) for k, v in params.items()}
+
+
+def _solve_one(structure, options, params, slack, q_base, load_values, x0):
+    """Equilibrium of one condition; returns a dict of outputs for that condition."""
+    free = jnp.asarray(structure.free, int)
+    q_of = lambda x: q_base.at[free].set(x)  # noqa: E731
+
+    def residual(x):
+        return generalized_forces(structure, params, q_of(x), load_values, slack)[free]
+
+    rotation = jnp.asarray([structure.coordinate_types[i] == "rotation" for i in structure.free])
+    tol = jnp.where(rotation, options.tol_moment, options.tol_force)
+    limit = jnp.where(rotation, options.newton.max_rotation_step,
+                      options.newton.max_translation_step)
+    if structure.free:
+        solve = lambda f, x: newton_solve(f, x, tol, limit, options.newton)  # noqa: E731
+        tangent = lambda g, y: jnp.linalg.solve(jax.jacfwd(g)(y), y)  # noqa: E731
+        x, info = jax.lax.custom_root(residual, x0, solve, tangent, has_aux=True)
+    else:
+        x = x0
+        info = {"status": jnp.asarray(0.0), "iterations": jnp.asarray(0.0),
+                "residual": jnp.zeros(0)}
+    q = q_of(x)
+    lengths = element_lengths(structure, params, q)
+    total = generalized_forces(structure, params, q, load_values, slack)
+    return {
+        "q": q,
+        "lengths": lengths,
+        "forces": element_forces(structure, params, lengths, slack),
+        "reactions": -total[jnp.asarray(structure.prescribed, int)],
+        **info,
+    }
+
+
+@partial(jax.jit, static_argnums=(0, 1))
+def solve_batch(
+    structure: Structure,
+    options: SolverOptions,
+    params: Mapping[str, Array],
+    q_base: Array,
+    load_values: Array,
+    x0: Array,
+) -> dict[str, Array]:
+    """Compiled core: solve ``n`` conditions; every array input has a leading axis ``n``.
+
+    Parameters
+    ----------
+    structure, options : static
+    params : dict of arrays
+        SI parameters shared by the batch.
+    q_base : array, shape (n, n_coords)
+        Every coordinate; prescribed and locked ones hold their values.
+    load_values : array, shape (n, n_loads)
+    x0 : array, shape (n, n_free)
+        Starting values of the free coordinates.
+    """
+    slack = slack_lengths(structure, params)
+    one = partial(_solve_one, structure, options, params, slack)
+    out = jax.vmap(one)(q_base, load_values, x0)
+    out["slack"] = slack
+    return out
+
+
+def _batch_size(values: Sequence[Array]) -> int:
+    shapes = [np.shape(v) for v in values]
+    try:
+        shape = np.broadcast_shapes(*shapes) if shapes else ()
+    except ValueError:
+        raise ProtocolError(f"condition arrays do not broadcast together; got shapes {shapes}")
+    if len(shape) > 1:
+        raise ProtocolError(f"conditions must be scalars or 1-D arrays; got shape {shape}")
+    return shape[0] if shape else 1
+
+
+def condition_arrays(
+    model: Model,
+    prescribed: Mapping[str, ArrayLike] | None,
+    loads: Mapping[str, ArrayLike] | None,
+    q0: ArrayLike | None,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``q_base (n, n_coords)``, ``load_values (n, n_loads)`` and ``x0 (n, n_free)`` (SI)."""
+    s = model.structure
+    prescribed, loads = dict(prescribed or {}), dict(loads or {})
+    presc_names = [s.coordinate_names[i] for i in s.prescribed]
+    for name in prescribed:
+        if name not in presc_names:
+            raise ProtocolError(
+                f"{model.source}: prescribed.{name}: must name a prescribed coordinate "
+                f"({', '.join(presc_names) or 'the model has none'}); got {name!r}"
+            )
+    for name in loads:
+        if name not in s.load_names:
+            raise ProtocolError(
+                f"{model.source}: loads.{name}: must name a load of the model "
+                f"({', '.join(s.load_names) or 'the model has none'}); got {name!r}"
+            )
+    values = [*prescribed.values(), *loads.values()]
+    for name, v in [*prescribed.items(), *loads.items()]:
+        if not np.all(np.isfinite(np.asarray(v, dtype=float))):
+            raise ProtocolError(f"{model.source}: {name}: must be finite; got {v!r}")
+    n = _batch_size(values)
+    q_base = np.tile(np.asarray(model.params["coordinate_value"]), (n, 1))
+    for name, v in prescribed.items():
+        q_base[:, s.coordinate_names.index(name)] = np.broadcast_to(np.asarray(v, float), n)
+    load_values = np.tile(np.asarray(model.params["load_value"]), (n, 1))
+    for name, v in loads.items():
+        load_values[:, s.load_names.index(name)] = np.broadcast_to(np.asarray(v, float), n)
+    free = list(s.free)
+    if q0 is None:
+        x0 = q_base[:, free]
+    else:
+        q0 = np.asarray(q0, dtype=float)
+        if q0.shape[-1] != len(s.coordinate_names):
+            raise ProtocolError(
+                f"q0: must have one value per coordinate ({len(s.coordinate_names)}); "
+                f"got shape {q0.shape}"
+            )
+        x0 = np.broadcast_to(q0, (n, q0.shape[-1]))[:, free]
+    return q_base, load_values, np.ascontiguousarray(x0)
+
+
+def solve_equilibrium(
+    model: Model,
+    *,
+    prescribed: Mapping[str, ArrayLike] | None = None,
+    loads: Mapping[str, ArrayLike] | None = None,
+    q0: ArrayLike | None = None,
+    tol_force: float = 1e-6,
+    tol_moment: float = 1e-6,
+    max_iter: int = 60,
+    on_fail: Literal["raise", "flag"] = "raise",
+) -> Equilibrium:
+    """Quasi-static equilibrium of ``model`` for one or many conditions.
+
+    Parameters
+    ----------
+    model : Model
+    prescribed : mapping of str to array-like, optional
+        Values of prescribed coordinates (rad or m), scalars or shape (n,).
+    loads : mapping of str to array-like, optional
+        Values of the model's named loads (N or N·m), scalars or shape (n,).
+    q0 : array-like, shape (n_coords,) or (n, n_coords), optional
+        Starting pose; defaults to the model's coordinate values.
+    tol_force, tol_moment : float
+        Residual tolerances on free translations (N) and rotations (N·m).
+    max_iter : int
+        Newton iterations per condition.
+    on_fail : {"raise", "flag"}
+        Raise :class:`ConvergenceError` when any condition fails, or return the result with
+        its ``status`` flagged.
+
+    Returns
+    -------
+    Equilibrium
+
+    Examples
+    --------
+    >>> import ligsim
+    >>> model = ligsim.load_model("hinge-demo")
+    >>> eq = ligsim.solve_equilibrium(model, loads={"flexion_moment": [0.0, 1.0]})
+    >>> bool(eq.converged.all())
+    True
+    """
+    if on_fail not in ("raise", "flag"):
+        raise ValueError(f"on_fail: must be 'raise' or 'flag'; got {on_fail!r}")
+    options = SolverOptions(tol_force, tol_moment, replace(NewtonOptions(), max_iter=max_iter))
+    q_base, load_values, x0 = condition_arrays(model, prescribed, loads, q0)
+    out = solve_batch(model.structure, options, _jnp_params(model.params), q_base,
+                      load_values, x0)
+    result = Equilibrium.from_arrays(model, {k: np.asarray(v) for k, v in out.items()})
+    if on_fail == "raise" and not result.converged.all():
+        raise ConvergenceError(result.failure_message(), result)
+    return result
+
+
+def parameter_vector(model: Model, paths: Sequence[str]) -> NDArray[np.float64]:
+    """Current SI values of the dotted parameter ``paths``, flattened into one vector."""
+    return np.concatenate([np.ravel(model.si_value(p)) for p in paths]) if paths else np.zeros(0)
+
+
+def with_parameters(
+    model: Model, paths: Sequence[str], theta: Array, params: Mapping[str, Array] | None = None
+) -> dict[str, Array]:
+    """``params`` with the dotted ``paths`` set from the flat SI vector ``theta``.
+
+    Pure and differentiable in ``theta``: the building block of calibration and
+    sensitivity.
+    """
+    out = _jnp_params(model.params if params is None else params)
+    offset = 0
+    for path in paths:
+        loc = model.location(path)
+        size = int(np.size(model.params[loc.key][loc.index]))
+        shape = np.shape(model.params[loc.key][loc.index])
+        out[loc.key] = out[loc.key].at[loc.index].set(
+            jnp.reshape(theta[offset : offset + size], shape)
+        )
+        offset += size
+    return out
+
+
+def equilibrium_derivatives(
+    model: Model,
+    parameters: Sequence[str],
+    *,
+    prescribed: Mapping[str, ArrayLike] | None = None,
+    loads: Mapping[str, ArrayLike] | None = None,
+    q0: ArrayLike | None = None,
+    tol_force: float = 1e-9,
+    tol_moment: float = 1e-9,
+) -> dict[str, NDArray[np.float64]]:
+    """Derivatives of equilibrium outputs with respect to SI model parameters.
+
+    By the implicit function theorem: ``dx/dθ = -(∂Q/∂x)^-1 ∂Q/∂θ`` at the solution.
+
+    Returns
+    -------
+    dict
+        ``q`` (n, n_coords, n_theta), ``lengths`` and ``forces`` (n, n_elements, n_theta),
+        ``reactions`` (n, n_prescribed, n_theta), and ``parameters``: the flattened labels.
+    """
+    options = SolverOptions(tol_force, tol_moment)
+    q_base, load_values, x0 = condition_arrays(model, prescribed, loads, q0)
+    theta0 = jnp.asarray(parameter_vector(model, parameters))
+    keys = ("q", "lengths", "forces", "reactions")
+
+    def outputs(theta):
+        params = with_parameters(model, parameters, theta)
+        out = solve_batch(model.structure, options, params, q_base, load_values, x0)
+        return {k: out[k] for k in keys}, out["status"]
+
+    jac, status = jax.jacfwd(outputs, has_aux=True)(theta0)
+    if np.any(np.asarray(status) != int(Status.CONVERGED)):
+        raise ConvergenceError("equilibrium_derivatives: the equilibrium did not converge; "
+                               "derivatives at an unconverged pose are meaningless")
+    result = {k: np.asarray(v) for k, v in jac.items()}
+    result["parameters"] = np.asarray(_labels(model, parameters))
+    return result
+
+
+def _labels(model: Model, paths: Sequence[str]) -> list[str]:
+    labels = []
+    for p in paths:
+        size = int(np.size(model.si_value(p)))
+        labels += [p] if size == 1 else [f"{p}[{i}]" for i in range(size)]
+    return labels
+

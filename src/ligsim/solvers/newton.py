@@ -1,0 +1,144 @@
+"""Damped Newton (Levenberg–Marquardt with a backtracking line search) for one condition.
+
+The core is a pure function of JAX arrays so that ``vmap`` batches it over conditions and
+``jax.lax.custom_root`` differentiates its solution by the implicit function theorem.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+from typing import Any, Callable
+
+import jax
+import jax.numpy as jnp
+
+__all__ = ["NewtonOptions", "Status", "newton_solve"]
+
+Array = Any
+
+
+class Status(IntEnum):
+    """Outcome of one equilibrium solve."""
+
+    CONVERGED = 0
+    MAX_ITERATIONS = 1
+    STALLED = 2
+    NOT_FINITE = 3
+
+
+STATUS_MESSAGES = {
+    Status.CONVERGED: "converged: every residual is within its tolerance",
+    Status.MAX_ITERATIONS: "stopped at the iteration limit before reaching the tolerances",
+    Status.STALLED: "stalled: no step reduced the residual (singular or non-smooth system)",
+    Status.NOT_FINITE: "the residual became NaN or infinite",
+}
+
+
+@dataclass(frozen=True)
+class NewtonOptions:
+    """Static solver options (hashable, so they key the compilation cache).
+
+    Attributes
+    ----------
+    max_iter : int
+        Newton iterations per solve.
+    max_rotation_step, max_translation_step : float
+        Largest change of one coordinate in one iteration (rad, m): keeps a step from
+        jumping across a tension-only kink or out of the physical range.
+    line_search : int
+        Backtracking halvings tried per iteration (all evaluated at once).
+    """
+
+    max_iter: int = 60
+    max_rotation_step: float = 0.25
+    max_translation_step: float = 0.01
+    line_search: int = 8
+
+
+def _step(jac: Array, res: Array, damping: Array, scale: Array) -> Array:
+    """Solve ``min |J d + r|² + damping |D d|²`` by QR of the stacked system (no squaring)."""
+    n = res.shape[0]
+    stacked = jnp.concatenate([jac, jnp.sqrt(damping) * jnp.diag(scale)], axis=0)
+    rhs = jnp.concatenate([-res, jnp.zeros(n)])
+    qmat, rmat = jnp.linalg.qr(stacked)
+    return jax.scipy.linalg.solve_triangular(rmat, qmat.T @ rhs)
+
+
+def newton_solve(
+    residual: Callable[[Array], Array],
+    x0: Array,
+    tolerance: Array,
+    step_limit: Array,
+    options: NewtonOptions,
+) -> tuple[Array, dict[str, Array]]:
+    """Drive ``residual(x)`` to within ``tolerance`` componentwise.
+
+    Parameters
+    ----------
+    residual : callable
+        ``x (n,) -> r (n,)``, generalized forces on the free coordinates (N, N·m).
+    x0 : array, shape (n,)
+        Start (warm start from the previous step of a sequence).
+    tolerance : array, shape (n,)
+        Acceptable ``|r_i|`` (N or N·m).
+    step_limit : array, shape (n,)
+        Largest change of each unknown per iteration (rad or m).
+    options : NewtonOptions
+
+    Returns
+    -------
+    x : array, shape (n,)
+    info : dict
+        ``status`` (:class:`Status` as float), ``iterations`` (float), ``residual``
+        (r at x, N or N·m).
+    """
+    scaled = lambda x: residual(x) / tolerance  # noqa: E731
+    alphas = 0.5 ** jnp.arange(options.line_search)
+
+    def merit(x):
+        r = scaled(x)
+        return jnp.where(jnp.all(jnp.isfinite(r)), 0.5 * jnp.sum(r**2), jnp.inf)
+
+    def done(r):
+        return jnp.all(jnp.abs(r) <= 1.0)
+
+    def cond(state):
+        x, r, damping, it, status = state
+        return (it < options.max_iter) & (status < 0)
+
+    def body(state):
+        x, r, damping, it, _ = state
+        jac = jax.jacfwd(scaled)(x)
+        scale = jnp.maximum(jnp.linalg.norm(jac, axis=0), 1e-12)
+        d = _step(jac, r, damping, scale)
+        # Clip so no coordinate moves more than its step limit.
+        d = d * jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(d), 1e-300)))
+        trials = x[None, :] + alphas[:, None] * d[None, :]
+        merits = jax.vmap(merit)(trials)
+        current = 0.5 * jnp.sum(r**2)
+        # Armijo-like test: accept the longest step that lowers the merit.
+        ok = merits < current * (1.0 - 1e-4 * alphas)
+        first = jnp.argmax(ok)
+        accepted = jnp.any(ok)
+        x_new = jnp.where(accepted, trials[first], x)
+        r_new = jnp.where(accepted, scaled(x_new), r)
+        damping = jnp.where(accepted & (first == 0), damping * 0.1, damping * 10.0)
+        damping = jnp.clip(damping, 1e-14, 1e10)
+        status = jnp.where(
+            ~jnp.all(jnp.isfinite(r_new)),
+            int(Status.NOT_FINITE),
+            jnp.where(done(r_new), int(Status.CONVERGED),
+                      jnp.where(damping >= 1e10, int(Status.STALLED), -1)),
+        )
+        return x_new, r_new, damping, it + 1, status
+
+    r0 = scaled(x0)
+    status0 = jnp.where(done(r0), int(Status.CONVERGED),
+                        jnp.where(jnp.all(jnp.isfinite(r0)), -1, int(Status.NOT_FINITE)))
+    init = (x0, r0, jnp.asarray(1e-6), jnp.asarray(0), status0)
+    x, r, _, it, status = jax.lax.while_loop(cond, body, init)
+    status = jnp.where(status < 0, int(Status.MAX_ITERATIONS), status)
+    # Floats, not ints: custom_root's tangent rule needs differentiable-typed aux outputs.
+    info = {"status": status.astype(float), "iterations": it.astype(float)}
+    return x, {**info, "residual": r * tolerance}
