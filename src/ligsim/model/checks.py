@@ -13,7 +13,30 @@ Problem = tuple[str, str, object]
 
 def semantic_errors(spec: ModelSpec) -> list[Problem]:
     """Every broken cross-reference as ``(key.path, rule, got)``, in document order."""
-    return [*_body_references(spec), *_joint_tree(spec), *_coordinate_references(spec)]
+    return [
+        *_body_references(spec),
+        *_joint_tree(spec),
+        *_coordinate_references(spec),
+        *_measure_references(spec),
+    ]
+
+
+def _measure_references(spec: ModelSpec) -> Iterator[Problem]:
+    bodies = set(spec.bodies) | {GROUND}
+    for name, m in spec.measures.items():
+        marks = {"distance": ("start", "end"), "plane_angle": ("start", "end"),
+                 "grood_suntay": ("femur_origin", "tibia_origin")}.get(m.type, ())
+        for field in marks:
+            if getattr(m, field) not in spec.landmarks:
+                yield f"measures.{name}.{field}", "must name a landmark", getattr(m, field)
+        body_fields = {"cardan": ("body", "relative_to"), "grood_suntay": ("femur", "tibia")}
+        for field in body_fields.get(m.type, ()):
+            if getattr(m, field) not in bodies:
+                yield f"measures.{name}.{field}", "must name a body", getattr(m, field)
+        for field in ("along", "normal", "reference"):
+            sub = getattr(m, field, None)
+            if sub is not None and sub.body not in bodies:
+                yield f"measures.{name}.{field}.body", "must name a body", sub.body
 
 
 def _body_references(spec: ModelSpec) -> Iterator[Problem]:

@@ -10,6 +10,7 @@ import numpy as np
 from ligsim._validate import model_error
 from ligsim.laws import LINE_LAWS
 from ligsim.model.checks import semantic_errors
+from ligsim.model.measures import compile_measures
 from ligsim.model.model import Model, ParameterLocation, Structure
 from ligsim.model.spec import GROUND, Frame, ModelSpec
 from ligsim.units import ANGLE_UNITS, LENGTH_UNITS
@@ -279,6 +280,9 @@ def compile_spec(spec: ModelSpec, *, source: str = "<model>") -> Model:
     b.elements()
     b.bushings()
     b.loads_and_landmarks()
+    measure_structure, measure_params = compile_measures(spec, b.body_index)
+    b.struct.update(measure_structure)
+    b.params.update(measure_params)
     structure = Structure(body_names=tuple(b.bodies), **b.struct)
     return Model(spec=spec, structure=structure, params=b.params, parameters=b.paths,
                  source=source)

@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ligsim.model.forces import element_forces, generalized_forces
-from ligsim.model.kinematics import element_lengths, moment_arms, slack_lengths
+from ligsim.model.kinematics import element_lengths, measures, moment_arms, slack_lengths
 from ligsim.model.model import Model, Structure
 
 __all__ = ["evaluate_poses", "pose_outputs"]
@@ -27,8 +27,8 @@ def pose_outputs(structure: Structure, params: Mapping[str, Array], slack: Array
 
     Returns ``lengths, strains, forces`` (n_elements,), ``moment_arms`` (n_elements,
     n_coords), ``element_generalized_forces`` = ``force * moment_arm`` (n_elements,
-    n_coords) and ``generalized_forces`` (n_coords,) of every element, spring, bushing and
-    load together.
+    n_coords), ``generalized_forces`` (n_coords,) of every element, spring, bushing and
+    load together, and ``measures`` (n_channels,) rad or m.
     """
     lengths = element_lengths(structure, params, q)
     forces = element_forces(structure, params, lengths, slack)
@@ -41,6 +41,7 @@ def pose_outputs(structure: Structure, params: Mapping[str, Array], slack: Array
         "moment_arms": arms,
         "element_generalized_forces": forces[:, None] * arms,
         "generalized_forces": generalized_forces(structure, params, q, load_values, slack),
+        "measures": measures(structure, params, q),
     }
 
 

@@ -19,6 +19,7 @@ __all__ = [
     "element_lengths",
     "element_directions",
     "landmark_positions",
+    "measures",
     "moment_arms",
     "path_points",
     "slack_lengths",
@@ -138,3 +139,13 @@ def slack_lengths(structure: Structure, params: Params) -> Array:
     reference = jnp.diagonal(lengths_at_reference)
     from_strain = reference / (1.0 + params["element_reference_strain"])
     return jnp.where(uses, from_strain, params["element_slack"])
+
+
+def measures(structure: Structure, params: Params, q: Array) -> Array:
+    """Every measure channel of the model at ``q``, (n_channels,), rad or m."""
+    from ligsim.model.measures import measure_values
+
+    rot, org = body_poses(structure, params, q)
+    marks = (_to_ground((rot, org), structure.landmark_bodies, params["landmark_position"])
+             if structure.landmark_bodies else jnp.zeros((0, 3)))
+    return measure_values(structure, params, rot, org, marks)

@@ -50,6 +50,9 @@ class Structure:
     load_frames: tuple[str, ...]
     landmark_names: tuple[str, ...]
     landmark_bodies: tuple[int, ...]
+    measure_channels: tuple[str, ...] = ()
+    measure_units: tuple[str, ...] = ()
+    measure_kinds: tuple[tuple, ...] = ()
 
     def indices(self, mode: str) -> tuple[int, ...]:
         """Indices of the coordinates in ``mode`` ('free', 'prescribed' or 'locked')."""

@@ -220,6 +220,62 @@ class ContactPair(_Strict):
     exponent: Positive = 1.0
 
 
+class BodyDirection(_Strict):
+    """A direction fixed in a body."""
+
+    body: str
+    direction: Vec3
+
+
+class DistanceMeasure(_Strict):
+    """Distance (length) from landmark ``start`` to ``end``, along a body-fixed direction if
+    ``along`` is given, else the Euclidean distance."""
+
+    type: Literal["distance"]
+    start: str
+    end: str
+    along: BodyDirection | None = None
+
+
+class PlaneAngleMeasure(_Strict):
+    """Angle (angle unit) of the vector ``start → end`` projected on the plane normal to
+    ``normal``, measured from ``reference`` (also projected), right-handed about ``normal``."""
+
+    type: Literal["plane_angle"]
+    start: str
+    end: str
+    normal: BodyDirection
+    reference: BodyDirection
+
+
+class CardanMeasure(_Strict):
+    """Cardan angles (angle unit) of ``body`` relative to ``relative_to``; ``component``
+    picks one of the three (0, 1, 2) in ``sequence`` order, or all when omitted."""
+
+    type: Literal["cardan"]
+    body: str
+    relative_to: str
+    sequence: Literal["xyz", "xzy", "yxz", "yzx", "zxy", "zyx"] = "zxy"
+    component: Literal[0, 1, 2] | None = None
+
+
+class GroodSuntayMeasure(_Strict):
+    """Grood–Suntay knee angles and translations between femoral and tibial landmarks."""
+
+    type: Literal["grood_suntay"]
+    femur: str
+    tibia: str
+    femur_origin: str
+    tibia_origin: str
+    side: Literal["right", "left"] = "right"
+
+
+MeasureSpec = Annotated[
+    Union[DistanceMeasure, PlaneAngleMeasure, CardanMeasure, GroodSuntayMeasure],  # noqa: UP007
+    Field(discriminator="type"),
+]
+
+
 class ModelSpec(_Strict):
     """A whole model document."""
 
@@ -233,6 +289,7 @@ class ModelSpec(_Strict):
     bushings: dict[str, Bushing] = {}
     loads: dict[str, Load] = {}
     contacts: dict[str, ContactPair] = {}
+    measures: dict[str, MeasureSpec] = {}
     metadata: dict[str, Any] = {}
 
     @field_validator("bodies", mode="before")

@@ -20,7 +20,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from ligsim._errors import ConvergenceError, ProtocolError
 from ligsim.model.forces import element_forces, generalized_forces
-from ligsim.model.kinematics import element_lengths, slack_lengths
+from ligsim.model.kinematics import element_lengths, measures, slack_lengths
 from ligsim.model.model import Model, Structure
 from ligsim.solvers.newton import NewtonOptions, Status, newton_solve
 from ligsim.solvers.result import Equilibrium
@@ -88,6 +88,7 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0):
         "lengths": lengths,
         "forces": element_forces(structure, params, lengths, slack),
         "reactions": -total[jnp.asarray(structure.prescribed, int)],
+        "measures": measures(structure, params, q),
         **info,
     }
 
@@ -277,12 +278,13 @@ def equilibrium_derivatives(
     -------
     dict
         ``q`` (n, n_coords, n_theta), ``lengths`` and ``forces`` (n, n_elements, n_theta),
-        ``reactions`` (n, n_prescribed, n_theta), and ``parameters``: the flattened labels.
+        ``reactions`` (n, n_prescribed, n_theta), ``measures`` (n, n_channels, n_theta),
+        and ``parameters``: the flattened labels.
     """
     options = SolverOptions(tol_force, tol_moment)
     q_base, load_values, x0 = condition_arrays(model, prescribed, loads, q0)
     theta0 = jnp.asarray(parameter_vector(model, parameters))
-    keys = ("q", "lengths", "forces", "reactions")
+    keys = ("q", "lengths", "forces", "reactions", "measures")
 
     def outputs(theta):
         params = with_parameters(model, parameters, theta)

@@ -38,6 +38,8 @@ class Equilibrium:
     status : ndarray of int, shape (n,)
         :class:`~ligsim.solvers.newton.Status` per condition.
     iterations : ndarray of int, shape (n,)
+    measures : ndarray, shape (n, n_channels)
+        The model's measure channels (rad or m).
     """
 
     coordinate_names: tuple[str, ...]
@@ -54,6 +56,8 @@ class Equilibrium:
     residual: F64
     status: NDArray[np.int64]
     iterations: NDArray[np.int64]
+    measure_channels: tuple[str, ...] = ()
+    measures: F64 | None = None
 
     @classmethod
     def from_arrays(cls, model: Model, out: dict[str, np.ndarray]) -> Equilibrium:
@@ -71,6 +75,7 @@ class Equilibrium:
             q=out["q"], lengths=out["lengths"], strains=strains, forces=out["forces"],
             slack_lengths=slack, reactions=out["reactions"], residual=out["residual"],
             status=out["status"].astype(np.int64), iterations=out["iterations"].astype(np.int64),
+            measure_channels=s.measure_channels, measures=out["measures"],
         )
 
     @property
@@ -110,6 +115,7 @@ class Equilibrium:
             "element": list(self.element_names),
             "prescribed": list(self.prescribed_names),
             "free": list(self.free_names),
+            "channel": list(self.measure_channels),
         }
         ds = xr.Dataset(
             {
@@ -121,6 +127,7 @@ class Equilibrium:
                 "reaction": (("condition", "prescribed"), self.reactions,
                              {"units": "N or N*m"}),
                 "residual": (("condition", "free"), self.residual, {"units": "N or N*m"}),
+                "measure": (("condition", "channel"), self.measures, {"units": "rad or m"}),
                 "status": (("condition",), self.status),
                 "iterations": (("condition",), self.iterations),
             },

@@ -34,6 +34,13 @@ elements:
     reference_strain: 0.0
 loads:
   flexion_moment: {kind: moment, body: tibia, direction: [0, 0, -1], frame: ground}
+measures:
+  tuberosity_height:
+    type: distance
+    start: patella
+    end: tibial_tuberosity
+    along: {body: femur, direction: [0, 1, 0]}
+  knee_angle: {type: cardan, body: tibia, relative_to: femur, sequence: zxy, component: 0}
 metadata:
   sources:
     all: "ASSUMPTION: illustrative numbers for the file-format demo"
