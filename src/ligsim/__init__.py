@@ -5,6 +5,7 @@ equilibria: kinematics, ligament lengths, strains and forces, reactions.
 """
 
 from ligsim import _jax  # noqa: F401  (float64 and the compilation cache, before any jax use)
+from ligsim._version import __version__
 from ligsim._errors import ConvergenceError, LigError, ModelError, ProtocolError
 from ligsim.io.yaml_model import bundled_models, load_model, save_model
 from ligsim.model import Model, ModelSpec
@@ -15,7 +16,6 @@ from ligsim.solvers import (
     solve_equilibrium,
 )
 
-__version__ = "0.1.0"
 
 __all__ = [
     "ConvergenceError",

@@ -16,7 +16,7 @@ joints:
     coordinates:
       flexion:
         type: rotation
-        axis: z
+        axis: [0, 0, -1]   # positive flexion, as OpenSim's knee_angle with its sign flipped
         mode: free
         value: 0
         range: [-10, 140]
@@ -28,10 +28,10 @@ elements:
   lig:
     kind: ligament
     path:
-      - {body: femur, position: [-20, 0, 0]}
-      - {body: tibia, position: [-20, -30, 0]}
-    law: {type: Blankevoort1991, stiffness: 1500.0, eps_l: 0.03}
-    reference_strain: 0.0
+      - {body: femur, position: [20, 0, 0]}
+      - {body: tibia, position: [20, -30, 0]}
+    law: {type: Blankevoort1991, stiffness: 400.0, eps_l: 0.03}
+    reference_strain: -0.05
 loads:
   flexion_moment: {kind: moment, body: tibia, direction: [0, 0, -1], frame: ground}
 measures:

@@ -1,0 +1,282 @@
+"""Run a protocol on a model: continuation over steps, every condition in one batch.
+
+Each increment of each step is one batched, compiled equilibrium solve warm-started from
+the last; a limited step bisects the load fraction where a condition's channel crosses its
+limit, so every load–displacement curve ends exactly at "2 N·m or 40°, whichever first".
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import jax.numpy as jnp
+import numpy as np
+import xarray as xr
+
+from ligsim._errors import ConvergenceError, ProtocolError
+from ligsim._version import __version__
+from ligsim.model.model import Model
+from ligsim.protocols.spec import ProtocolSpec, Setting
+from ligsim.solvers.equilibrium import SolverOptions, solve_batch
+from ligsim.solvers.newton import STATUS_MESSAGES, Status
+from ligsim.units import ANGLE_UNITS, LENGTH_UNITS
+
+__all__ = ["run_protocol"]
+
+_BISECTIONS = 30
+_MOMENT = {"N*m": 1.0, "N*mm": 1e-3}
+
+
+@dataclass
+class _State:
+    """Current values per condition: prescribed (n, n_p), loads (n, n_l), free x (n, n_f)."""
+
+    prescribed: np.ndarray
+    loads: np.ndarray
+    x: np.ndarray
+    active: np.ndarray
+
+
+class _Runner:
+    def __init__(self, model: Model, protocol: ProtocolSpec, options: SolverOptions) -> None:
+        self.model, self.protocol, self.options = model, protocol, options
+        s = model.structure
+        self.s = s
+        self.presc_names = [s.coordinate_names[i] for i in s.prescribed]
+        self.params = {k: jnp.asarray(v) for k, v in model.params.items()}
+        u = protocol.units
+        self.scale_coord = {n: (ANGLE_UNITS[u.angle] if t == "rotation" else LENGTH_UNITS[u.length])
+                            for n, t in zip(s.coordinate_names, s.coordinate_types)}
+        self.scale_load = {n: (1.0 if k == "force" else _MOMENT[u.moment])
+                           for n, k in zip(s.load_names, s.load_kinds)}
+        self.channels = list(s.coordinate_names) + list(s.measure_channels)
+        self._check_names()
+
+    def _check_names(self) -> None:
+        where = f"protocol {self.protocol.name}"
+        settings = [(f"steps.{i}", st) for i, st in enumerate(self.protocol.steps)]
+        settings += [(f"conditions.{a}.{v}", st) for a, vals in self.protocol.conditions.items()
+                     for v, st in vals.items()]
+        for path, st in settings:
+            for name in st.prescribed:
+                if name not in self.presc_names:
+                    raise ProtocolError(f"{where}: {path}.prescribed.{name}: must name a "
+                                        f"prescribed coordinate of model {self.model.name} "
+                                        f"({', '.join(self.presc_names) or 'none'}); got {name!r}")
+            for name in st.loads:
+                if name not in self.s.load_names:
+                    raise ProtocolError(f"{where}: {path}.loads.{name}: must name a load of "
+                                        f"model {self.model.name} "
+                                        f"({', '.join(self.s.load_names) or 'none'}); got {name!r}")
+        for i, st in enumerate(self.protocol.steps):
+            if st.limit and st.limit.channel not in self.channels:
+                raise ProtocolError(f"{where}: steps.{i}.limit.channel: must name a coordinate "
+                                    f"or measure channel ({', '.join(self.channels)}); "
+                                    f"got {st.limit.channel!r}")
+
+    def conditions(self) -> tuple[list[str], list[tuple[str, ...]], _State]:
+        axes = list(self.protocol.conditions)
+        labels = list(itertools.product(*(self.protocol.conditions[a] for a in axes))) or [()]
+        n = len(labels)
+        presc = np.tile(self.model.params["coordinate_value"][list(self.s.prescribed)], (n, 1))
+        loads = np.tile(self.model.params["load_value"], (n, 1))
+        for i, label in enumerate(labels):
+            for axis, value in zip(axes, label):
+                self._apply(self.protocol.conditions[axis][value], presc[i], loads[i])
+        x = np.tile(self.model.params["coordinate_value"][list(self.s.free)], (n, 1))
+        return axes, labels, _State(presc, loads, x, np.ones(n, bool))
+
+    def _apply(self, setting: Setting, presc: np.ndarray, loads: np.ndarray) -> None:
+        for name, v in setting.prescribed.items():
+            presc[..., self.presc_names.index(name)] = v * self.scale_coord[name]
+        for name, v in setting.loads.items():
+            loads[..., self.s.load_names.index(name)] = v * self.scale_load[name]
+
+    def solve(self, presc: np.ndarray, loads: np.ndarray, x0: np.ndarray) -> dict[str, np.ndarray]:
+        q_base = np.tile(self.model.params["coordinate_value"], (presc.shape[0], 1))
+        q_base[:, list(self.s.prescribed)] = presc
+        out = solve_batch(self.s, self.options, self.params, q_base, loads, x0)
+        return {k: np.asarray(v) for k, v in out.items()}
+
+    def limit_si(self, limit) -> float:
+        """The limit's ``max`` in SI (rad or m), from the protocol's units."""
+        u = self.protocol.units
+        if limit.channel in self.s.coordinate_names:
+            return limit.max * self.scale_coord[limit.channel]
+        unit = self.s.measure_units[list(self.s.measure_channels).index(limit.channel)]
+        return limit.max * (ANGLE_UNITS[u.angle] if unit == "rad" else LENGTH_UNITS[u.length])
+
+    def channel(self, out: Mapping[str, np.ndarray], name: str) -> np.ndarray:
+        if name in self.s.coordinate_names:
+            return out["q"][:, self.s.coordinate_names.index(name)]
+        return out["measures"][:, list(self.s.measure_channels).index(name)]
+
+
+def _bisect_limit(run: _Runner, start: _State, target: tuple[np.ndarray, np.ndarray],
+                  lo: np.ndarray, hi: np.ndarray, limit) -> tuple[np.ndarray, dict]:
+    """Load fraction in [lo, hi] where |channel| meets the limit, per condition."""
+    p0, l0 = start.prescribed, start.loads
+    p1, l1 = target
+    x = start.x
+    out = None
+    for _ in range(_BISECTIONS):
+        mid = 0.5 * (lo + hi)
+        out = run.solve(p0 + mid[:, None] * (p1 - p0), l0 + mid[:, None] * (l1 - l0), x)
+        over = np.abs(run.channel(out, limit.channel)) > run.limit_si(limit)
+        hi = np.where(over, mid, hi)
+        lo = np.where(over, lo, mid)
+    fraction = 0.5 * (lo + hi)
+    out = run.solve(p0 + fraction[:, None] * (p1 - p0), l0 + fraction[:, None] * (l1 - l0), x)
+    return fraction, out
+
+
+def run_protocol(
+    model: Model,
+    protocol: ProtocolSpec | Mapping[str, Any],
+    *,
+    tol_force: float = 1e-6,
+    tol_moment: float = 1e-6,
+    on_fail: str = "raise",
+    progress: Callable[[int, int, str], None] | None = None,
+) -> xr.Dataset:
+    """Run ``protocol`` on ``model`` and return every increment of every condition.
+
+    Parameters
+    ----------
+    model : Model
+    protocol : ProtocolSpec or mapping
+        Steps and condition axes (see :mod:`ligsim.protocols.spec`).
+    tol_force, tol_moment : float
+        Equilibrium tolerances (N, N·m).
+    on_fail : {"raise", "flag"}
+        Raise :class:`ConvergenceError` at the first unconverged increment, or keep going
+        and flag it in ``status``.
+    progress : callable, optional
+        ``progress(done, total, label)`` after each increment.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims: the condition axes, ``frame`` (every increment; coords ``step``,
+        ``increment``, ``fraction``), ``coordinate``, ``element``, ``channel``, ``load``,
+        ``prescribed``. Variables ``q``, ``length``, ``strain``, ``force``, ``reaction``,
+        ``measure``, ``load_value``, ``status``, ``iterations``, ``active`` (false once a
+        limited ramp has stopped). SI units in each variable's attrs.
+    """
+    if not isinstance(protocol, ProtocolSpec):
+        protocol = ProtocolSpec.model_validate(protocol)
+    run = _Runner(model, protocol, SolverOptions(tol_force, tol_moment))
+    axes, labels, state = run.conditions()
+    start = _State(state.prescribed.copy(), state.loads.copy(), state.x.copy(), state.active)
+    frames, total = [], sum(st.increments for st in protocol.steps)
+    for step in protocol.steps:
+        if step.reset:
+            state = _State(start.prescribed.copy(), start.loads.copy(), state.x, np.ones_like(
+                state.active))
+        target_p, target_l = state.prescribed.copy(), state.loads.copy()
+        run._apply(step, target_p, target_l)
+        begin = _State(state.prescribed.copy(), state.loads.copy(), state.x.copy(), state.active)
+        active = np.ones(len(labels), bool)
+        for k in range(1, step.increments + 1):
+            f_prev, f = (k - 1) / step.increments, k / step.increments
+            frac = np.full(len(labels), f)
+            presc = begin.prescribed + f * (target_p - begin.prescribed)
+            loads = begin.loads + f * (target_l - begin.loads)
+            out = run.solve(presc, loads, state.x)
+            if step.limit:
+                reached = np.abs(run.channel(out, step.limit.channel)) > run.limit_si(step.limit)
+                over = active & reached
+                if over.any():
+                    lo = np.full(len(labels), f_prev)
+                    cut, cut_out = _bisect_limit(
+                        run, _State(begin.prescribed, begin.loads, state.x, active),
+                        (target_p, target_l), lo, np.full(len(labels), f), step.limit)
+                    frac = np.where(over, cut, frac)
+                    out = {key: np.where(_expand(over, v), cut_out[key], v) if v.ndim else v
+                           for key, v in out.items()}
+                    presc = begin.prescribed + frac[:, None] * (target_p - begin.prescribed)
+                    loads = begin.loads + frac[:, None] * (target_l - begin.loads)
+            # Conditions whose ramp already stopped hold their last frame.
+            if frames and not active.all():
+                held = frames[-1]
+                out = {key: np.where(_expand(~active, v), held["out"][key], v) if v.ndim else v
+                       for key, v in out.items()}
+                presc = np.where(active[:, None], presc, held["prescribed"])
+                loads = np.where(active[:, None], loads, held["loads"])
+                frac = np.where(active, frac, held["fraction"])
+            _check(out, step.name, k, on_fail)
+            frames.append({"step": step.name, "increment": k, "fraction": frac, "out": out,
+                           "prescribed": presc, "loads": loads, "active": active.copy()})
+            if step.limit:
+                active = active & ~over
+            state = _State(presc, loads, out["q"][:, list(model.structure.free)], active)
+            if progress:
+                progress(len(frames), total, f"{step.name} {k}/{step.increments}")
+    return _dataset(run, axes, labels, frames)
+
+
+def _expand(mask: np.ndarray, like: np.ndarray) -> np.ndarray:
+    return mask.reshape(mask.shape + (1,) * (like.ndim - 1))
+
+
+def _check(out: Mapping[str, np.ndarray], step: str, k: int, on_fail: str) -> None:
+    bad = np.flatnonzero(out["status"] != int(Status.CONVERGED))
+    if bad.size and on_fail == "raise":
+        status = Status(int(out["status"][bad[0]]))
+        raise ConvergenceError(
+            f"step {step!r}, increment {k}: {bad.size} condition(s) did not converge "
+            f"(first: condition {bad[0]}, {STATUS_MESSAGES[status]}). Use more increments, "
+            "or on_fail='flag' to keep the flagged results."
+        )
+
+
+def _dataset(run: _Runner, axes: list[str], labels: list[tuple[str, ...]],
+             frames: list[dict]) -> xr.Dataset:
+    s = run.s
+    stacked = {key: np.stack([fr["out"][key] for fr in frames], axis=1)
+               for key in ("q", "lengths", "forces", "reactions", "measures", "status",
+                           "iterations")}
+    slack = frames[0]["out"]["slack"]
+    safe = np.where(slack > 0, slack, 1.0)
+    strain = np.where(slack > 0, stacked["lengths"] / safe - 1.0, 0.0)
+    shape = [len(run.protocol.conditions[a]) for a in axes]
+
+    def unflatten(arr: np.ndarray) -> np.ndarray:
+        return arr.reshape(shape + list(arr.shape[1:])) if axes else arr[0]
+
+    cdims = tuple(axes)
+    data = {
+        "q": (("frame", "coordinate"), stacked["q"], "rad or m"),
+        "length": (("frame", "element"), stacked["lengths"], "m"),
+        "strain": (("frame", "element"), strain, "1"),
+        "force": (("frame", "element"), stacked["forces"], "N"),
+        "reaction": (("frame", "prescribed"), stacked["reactions"], "N or N*m"),
+        "measure": (("frame", "channel"), stacked["measures"], "rad or m"),
+        "load_value": (("frame", "load"), np.stack([f["loads"] for f in frames], 1), "N or N*m"),
+        "prescribed_value": (("frame", "prescribed"),
+                             np.stack([f["prescribed"] for f in frames], 1), "rad or m"),
+        "fraction": (("frame",), np.stack([f["fraction"] for f in frames], 1), "1"),
+        "status": (("frame",), stacked["status"].astype(int), ""),
+        "iterations": (("frame",), stacked["iterations"].astype(int), ""),
+        "active": (("frame",), np.stack([f["active"] for f in frames], 1), ""),
+    }
+    variables = {k: (cdims + dims, unflatten(v), {"units": u} if u else {})
+                 for k, (dims, v, u) in data.items()}
+    coords = {a: list(run.protocol.conditions[a]) for a in axes}
+    coords.update(
+        frame=np.arange(len(frames)),
+        step=("frame", [f["step"] for f in frames]),
+        increment=("frame", [f["increment"] for f in frames]),
+        coordinate=list(s.coordinate_names), element=list(s.element_names),
+        channel=list(s.measure_channels), load=list(s.load_names),
+        prescribed=[s.coordinate_names[i] for i in s.prescribed],
+    )
+    ds = xr.Dataset(variables, coords=coords)
+    ds["slack_length"] = (("element",), slack, {"units": "m"})
+    ds["channel_units"] = (("channel",), list(s.measure_units))
+    ds.attrs.update(model=run.model.name, model_hash=run.model.hash, protocol=run.protocol.name,
+                    ligsim_version=__version__, units="SI: m, N, rad, N*m")
+    return ds

@@ -1,0 +1,86 @@
+"""Protocols as data: condition axes and a sequence of steps of prescribed values and loads.
+
+A protocol document (YAML or Python) reads::
+
+    name: laxity
+    units: {angle: deg, length: mm, moment: N*m}
+    conditions:                      # axes whose cartesian product is solved as one batch
+      position:
+        neutral: {prescribed: {flexion: 0}}
+        flexed: {prescribed: {flexion: 30}}
+    steps:
+      - {name: preload, loads: {axial: 45}, increments: 3}
+      - name: external_rotation
+        loads: {torque: 2}           # ramp to 2 N*m ...
+        increments: 20
+        limit: {channel: rotation, max: 40}   # ... or 40 deg, whichever first
+
+Every step ramps linearly, in ``increments`` equal parts, from the values the previous step
+ended at to its own targets; values a step does not name keep their current value.
+``reset: true`` returns every load and prescribed value to the condition's start first.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, model_validator
+
+__all__ = ["Limit", "ProtocolSpec", "Setting", "Step"]
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+class ProtocolUnits(_Strict):
+    """Units of the protocol's numbers (SI inside)."""
+
+    length: Literal["m", "mm", "cm"] = "m"
+    angle: Literal["rad", "deg"] = "rad"
+    force: Literal["N"] = "N"
+    moment: Literal["N*m", "N*mm"] = "N*m"
+
+
+class Setting(_Strict):
+    """Values of prescribed coordinates and named loads."""
+
+    prescribed: dict[str, Finite] = {}
+    loads: dict[str, Finite] = {}
+
+
+class Limit(_Strict):
+    """Stop a ramp where ``|channel|`` (a coordinate or measure channel) reaches ``max``."""
+
+    channel: str
+    max: Annotated[float, Field(gt=0, allow_inf_nan=False)]
+
+
+class Step(Setting):
+    """One step: ramp to these targets in ``increments`` parts, optionally up to a limit."""
+
+    name: str = Field(min_length=1)
+    increments: Annotated[int, Field(ge=1, le=10_000)] = 1
+    limit: Limit | None = None
+    reset: bool = False
+
+
+class ProtocolSpec(_Strict):
+    """A whole protocol."""
+
+    name: str = Field(min_length=1)
+    description: str = ""
+    units: ProtocolUnits = ProtocolUnits()
+    conditions: dict[str, dict[str, Setting]] = {}
+    steps: list[Step] = Field(min_length=1)
+    metadata: dict = {}
+
+    @model_validator(mode="after")
+    def _unique_step_names(self) -> ProtocolSpec:
+        names = [s.name for s in self.steps]
+        dupes = sorted({n for n in names if names.count(n) > 1})
+        if dupes:
+            raise ValueError(f"step names must be unique; repeated: {', '.join(dupes)}")
+        return self
