@@ -16,7 +16,7 @@ from ligsim._errors import LigError
 __all__ = ["main"]
 
 #: Command modules, each with ``register(subparsers)``.
-COMMANDS = ("ligsim.cli.model_cmd",)
+COMMANDS = ("ligsim.cli.model_cmd", "ligsim.cli.run_cmd")
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,1 @@
+"""Figures (matplotlib, imported lazily; functions return figures and never show them)."""
