@@ -5,8 +5,8 @@ equilibria: kinematics, ligament lengths, strains and forces, reactions.
 """
 
 from ligsim import _jax  # noqa: F401  (float64 and the compilation cache, before any jax use)
-from ligsim._version import __version__
 from ligsim._errors import ConvergenceError, LigError, ModelError, ProtocolError
+from ligsim._version import __version__
 from ligsim.io.yaml_model import bundled_models, load_model, save_model
 from ligsim.model import Model, ModelSpec
 from ligsim.solvers import (
@@ -15,7 +15,6 @@ from ligsim.solvers import (
     equilibrium_derivatives,
     solve_equilibrium,
 )
-
 
 __all__ = [
     "ConvergenceError",

@@ -1,5 +1,8 @@
-"""``Model → Model`` transforms: injury by removing elements, stiffness scaling, and
-replacement of any parameter by dotted path. Nothing is changed in place."""
+"""``Model → Model`` transforms; nothing is changed in place.
+
+Injury by removing elements, stiffness scaling, and replacement of any parameter by dotted
+path.
+"""
 
 from __future__ import annotations
 
@@ -69,6 +72,8 @@ def scale_stiffness(model: Model, factor: float, names: Iterable[str] | None = N
 
 
 def replace(model: Model, changes: Mapping[str, Any]) -> Model:
-    """A new model with values replaced by dotted path (document units); see
-    :meth:`Model.replace`."""
+    """A new model with values replaced by dotted path (document units).
+
+    See :meth:`Model.replace`.
+    """
     return model.replace(changes)

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 
-__all__ = ["ANGLE_UNITS", "LENGTH_UNITS", "FORCE_UNITS", "deg", "rad"]
+__all__ = ["ANGLE_UNITS", "FORCE_UNITS", "LENGTH_UNITS", "deg", "rad"]
 
 #: Factor that turns a value in the named unit into SI.
 LENGTH_UNITS = {"m": 1.0, "mm": 1e-3, "cm": 1e-2}

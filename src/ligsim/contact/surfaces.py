@@ -406,7 +406,7 @@ def mesh_signed_distance_grid(
 
 def _fibonacci_sphere(center: np.ndarray, radius: float, spacing: float):
     area = 4.0 * math.pi * radius**2
-    n = max(int(math.ceil(area / spacing**2)), 32)
+    n = max(math.ceil(area / spacing**2), 32)
     i = np.arange(n) + 0.5
     z = 1.0 - 2.0 * i / n
     phi = math.pi * (3.0 - math.sqrt(5.0)) * i
@@ -427,7 +427,7 @@ def _revolved(center, axis, spacing, radial, axial, dlength):
     """Midpoint samples of a surface of revolution given by a profile (radial(t), axial(t))."""
     e1, e2 = _frame(axis)
     rmax = float(np.max(radial))
-    n_phi = max(int(math.ceil(2 * math.pi * rmax / spacing)), 16)
+    n_phi = max(math.ceil(2 * math.pi * rmax / spacing), 16)
     phi = (np.arange(n_phi) + 0.5) * 2 * math.pi / n_phi
     ring = np.cos(phi)[:, None] * e1 + np.sin(phi)[:, None] * e2
     pts = center + radial[None, :, None] * ring[:, None, :] + axial[None, :, None] * axis
@@ -441,7 +441,7 @@ def _sample_primitive(kind: str, p: dict, key: str, spacing: float, aux: dict):
         return _fibonacci_sphere(g("center"), float(g("radius")), spacing)
     if kind == "torus":
         big, small = float(g("major_radius")), float(g("minor_radius"))
-        n = max(int(math.ceil(2 * math.pi * small / spacing)), 16)
+        n = max(math.ceil(2 * math.pi * small / spacing), 16)
         theta = (np.arange(n) + 0.5) * 2 * math.pi / n
         radial = big + small * np.cos(theta)
         keep = radial > 0
@@ -449,7 +449,7 @@ def _sample_primitive(kind: str, p: dict, key: str, spacing: float, aux: dict):
                          small * np.sin(theta)[keep], np.full(keep.sum(), 2 * math.pi * small / n))
     if kind == "cylinder" and f"{key}.half_length" in p:
         half = float(g("half_length"))
-        n = max(int(math.ceil(2 * half / spacing)), 2)
+        n = max(math.ceil(2 * half / spacing), 2)
         z = -half + (np.arange(n) + 0.5) * 2 * half / n
         return _revolved(g("center"), g("axis"), spacing, np.full(n, float(g("radius"))), z,
                          np.full(n, 2 * half / n))

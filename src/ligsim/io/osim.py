@@ -38,6 +38,8 @@ from ligsim.model.model import Model
 __all__ = ["ExportReport", "ImportReport", "export_osim", "import_osim"]
 
 _AXES = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
+#: Share of a passive muscle's neutral length written as tendon slack length on export.
+_THELEN_TENDON_FRACTION = 1e-3
 _SPLINES = ("SimmSpline", "NaturalCubicSpline", "PiecewiseLinearFunction", "GCVSpline")
 _THELEN_ASSUMPTION = (
     "Thelen2003Muscle -> Thelen2003PassiveMuscle: neutral length = optimal_fiber_length + "
@@ -574,12 +576,14 @@ class _Exporter:
                 force.setDissipation(0.0)
             elif len(points) == 2:
                 force = self._expression_force(e, points)
+            elif law == "Thelen2003PassiveMuscle":
+                force = self._thelen_muscle(e)
             else:
                 self.report.unmapped.append(f"element {name}: {law} on a path of {len(points)}"
                                             " points has no exact OpenSim counterpart")
                 continue
             force.setName(name)
-            if law in ("Blankevoort1991", "LinearTensionSpring"):
+            if law in ("Blankevoort1991", "LinearTensionSpring") or len(points) > 2:
                 path = force.updGeometryPath()
                 for k, (frame, loc) in enumerate(points):
                     path.appendNewPathPoint(f"{name}-P{k + 1}", frame, loc)
@@ -588,6 +592,28 @@ class _Exporter:
             if s.element_uses_reference[e]:
                 self.report.assume("reference strains are written as the slack lengths they "
                                    "give at the reference pose")
+
+    def _thelen_muscle(self, e: int) -> Any:
+        """Write a passive muscle on a multi-point path as ``Thelen2003Muscle`` (lossy)."""
+        p, name = self.params, self.model.structure.element_names[e]
+        slack = float(self.slack[e])
+        tendon = _THELEN_TENDON_FRACTION * slack
+        muscle = self.osim.Thelen2003Muscle()
+        muscle.set_max_isometric_force(float(p["law_max_force"][e]))
+        muscle.set_optimal_fiber_length(slack - tendon)
+        muscle.set_tendon_slack_length(tendon)
+        muscle.set_pennation_angle_at_optimal(0.0)
+        muscle.set_KshapePassive(float(p["law_shape"][e]))
+        muscle.set_FmaxMuscleStrain(float(p["law_eps0"][e]))
+        muscle.set_ignore_tendon_compliance(True)
+        muscle.set_ignore_activation_dynamics(True)
+        self.report.lossy.append(
+            f"element {name}: Thelen2003PassiveMuscle on a multi-point path written as "
+            f"Thelen2003Muscle (rigid tendon {_THELEN_TENDON_FRACTION:g} of the neutral "
+            "length, no pennation): OpenSim adds active force at its minimum activation and "
+            "normalises by the fibre length, so its forces differ from ligsim's")
+        self.report.assume(_THELEN_ASSUMPTION)
+        return muscle
 
     def _expression_force(self, e: int, points: list[tuple[Any, Any]]) -> Any:
         """Write a straight two-point element as ``ExpressionBasedPointToPointForce``."""

@@ -22,12 +22,15 @@ def _wide(ds: xr.Dataset, var: str, dim: str, unit_of) -> pd.DataFrame:
 
 
 def protocol_tables(ds: xr.Dataset, model) -> pd.DataFrame:
-    """One row per condition and frame: coordinates (deg, mm), element forces (N) and
-    strains, measures (deg, mm), loads and reactions, status. Units are in the headers."""
+    """One row per condition and frame, units in the headers.
+
+    Columns: coordinates (deg, mm), element forces (N) and strains, measures (deg, mm),
+    loads and reactions, status.
+    """
     s = model.structure
-    types = dict(zip(s.coordinate_names, s.coordinate_types))
-    kinds = dict(zip(s.load_names, s.load_kinds))
-    chan_units = dict(zip(s.measure_channels, s.measure_units))
+    types = dict(zip(s.coordinate_names, s.coordinate_types, strict=True))
+    kinds = dict(zip(s.load_names, s.load_kinds, strict=True))
+    chan_units = dict(zip(s.measure_channels, s.measure_units, strict=True))
     out = ds.copy()
     for var, dim, lookup in (("q", "coordinate", types), ("prescribed_value", "prescribed", types)):
         factor = np.array([np.degrees(1.0) if lookup[c] == "rotation" else 1e3

@@ -45,7 +45,8 @@ def read_spec(name_or_path: str | Path) -> tuple[ModelSpec, str]:
     try:
         data = yaml.safe_load(path.read_text())
     except yaml.YAMLError as exc:
-        raise model_error(label, [("(document)", f"is not valid YAML ({exc})", path.name)])
+        problem = ("(document)", f"is not valid YAML ({exc})", path.name)
+        raise model_error(label, [problem]) from None
     if not isinstance(data, dict):
         raise model_error(label, [("(document)", "must be a mapping", data)])
     try:

@@ -3,16 +3,16 @@
 Each law is named after its source and documents its equation, constants and reference.
 """
 
+from ligsim.laws.bushing import linear_bushing
 from ligsim.laws.coordinate import linear_coordinate_stiffness, quadratic_coordinate_stiffness
 from ligsim.laws.line import (
     LINE_LAWS,
     Blankevoort1991,
     ConstantForce,
-    LineLaw,
     LinearTensionSpring,
+    LineLaw,
     Thelen2003PassiveMuscle,
 )
-from ligsim.laws.bushing import linear_bushing
 
 __all__ = [
     "LINE_LAWS",

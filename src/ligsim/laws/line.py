@@ -74,13 +74,13 @@ class _Blankevoort1991:
     parameters: tuple = (("stiffness", "force", None, True), ("eps_l", "1", 0.03, True))
     needs_slack: bool = True
 
-    def force(self, length, slack_length, *, stiffness, eps_l):  # noqa: D102
+    def force(self, length, slack_length, *, stiffness, eps_l):
         strain = length / slack_length - 1.0
         toe = stiffness * strain**2 / (4.0 * eps_l)
         linear = stiffness * (strain - eps_l)
         return jnp.where(strain <= 0.0, 0.0, jnp.where(strain <= 2.0 * eps_l, toe, linear))
 
-    def energy(self, length, slack_length, *, stiffness, eps_l):  # noqa: D102
+    def energy(self, length, slack_length, *, stiffness, eps_l):
         strain = length / slack_length - 1.0
         toe = stiffness * strain**3 / (12.0 * eps_l)
         linear = stiffness * ((strain - eps_l) ** 2 / 2.0 + eps_l**2 / 6.0)
@@ -99,10 +99,10 @@ class _LinearTensionSpring:
     parameters: tuple = (("stiffness", "force/length", None, True),)
     needs_slack: bool = True
 
-    def force(self, length, slack_length, *, stiffness):  # noqa: D102
+    def force(self, length, slack_length, *, stiffness):
         return stiffness * jnp.maximum(length - slack_length, 0.0)
 
-    def energy(self, length, slack_length, *, stiffness):  # noqa: D102
+    def energy(self, length, slack_length, *, stiffness):
         return 0.5 * stiffness * jnp.maximum(length - slack_length, 0.0) ** 2
 
 
@@ -134,11 +134,11 @@ class _Thelen2003PassiveMuscle:
     )
     needs_slack: bool = True
 
-    def force(self, length, slack_length, *, max_force, shape, eps0):  # noqa: D102
+    def force(self, length, slack_length, *, max_force, shape, eps0):
         stretch = jnp.maximum(length / slack_length - 1.0, 0.0)
         return max_force * jnp.expm1(shape * stretch / eps0) / jnp.expm1(shape)
 
-    def energy(self, length, slack_length, *, max_force, shape, eps0):  # noqa: D102
+    def energy(self, length, slack_length, *, max_force, shape, eps0):
         stretch = jnp.maximum(length / slack_length - 1.0, 0.0)
         scale = max_force / jnp.expm1(shape)
         integral = eps0 / shape * jnp.expm1(shape * stretch / eps0) - stretch
@@ -156,10 +156,10 @@ class _ConstantForce:
     parameters: tuple = (("force", "force", None, False),)
     needs_slack: bool = False
 
-    def force(self, length, slack_length, *, force):  # noqa: D102
+    def force(self, length, slack_length, *, force):
         return force + 0.0 * length
 
-    def energy(self, length, slack_length, *, force):  # noqa: D102
+    def energy(self, length, slack_length, *, force):
         return force * length
 
 

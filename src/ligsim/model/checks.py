@@ -74,8 +74,8 @@ def _joint_tree(spec: ModelSpec) -> Iterator[Problem]:
             parent_of[joint.child] = joint.parent
     for body in spec.bodies:
         if body not in parent_of:
-            yield f"bodies.{body}", "must be the child of a joint (use a joint with no "
-            "coordinates to weld it)", body
+            rule = "must be the child of a joint (use a joint with no coordinates to weld it)"
+            yield f"bodies.{body}", rule, body
     for body in parent_of:
         seen = {body}
         while (body := parent_of.get(body, GROUND)) != GROUND:

@@ -15,7 +15,7 @@ from ligsim.model.model import Model, ParameterLocation, Structure
 from ligsim.model.spec import GROUND, Frame, ModelSpec
 from ligsim.units import ANGLE_UNITS, LENGTH_UNITS
 
-__all__ = ["compile_spec", "LAW_PARAMETERS"]
+__all__ = ["LAW_PARAMETERS", "compile_spec"]
 
 #: Every law parameter name, each stored as one ``law_<name>`` array over all elements.
 LAW_PARAMETERS = tuple(dict.fromkeys(p[0] for law in LINE_LAWS.values() for p in law.parameters))
@@ -43,7 +43,8 @@ class _Scales:
         """Scale and unit of a coordinate stiffness (power 2: the quadratic coefficient)."""
         sq = "" if power == 1 else "^2"
         if kind == "rotation":
-            return self.moment / self.angle**power, f"{self.names['moment']}/{self.names['angle']}{sq}"
+            unit = f"{self.names['moment']}/{self.names['angle']}{sq}"
+            return self.moment / self.angle**power, unit
         return 1.0 / self.length**power, f"N/{self.names['length']}{sq}"
 
     def law(self, unit_kind: str) -> tuple[float, str]:
@@ -97,7 +98,8 @@ class _Builder:
         names, parent, child, coords = [], [], [], []
         frames = {k: [] for k in ("parent_R", "parent_p", "child_R", "child_p")}
         c_names, c_types, c_modes, c_stiff = [], [], [], []
-        c = {k: [] for k in ("axis", "value", "lower", "upper", "neutral", "stiffness", "quadratic")}
+        fields = ("axis", "value", "lower", "upper", "neutral", "stiffness", "quadratic")
+        c = {k: [] for k in fields}
         for jn in order:
             j = self.spec.joints[jn]
             ji = len(names)

@@ -1,5 +1,8 @@
-"""Batched evaluation of a model at given poses: lengths, strains, forces, moment arms and
-generalized forces, with no equilibrium solve (the robot-driven case: every angle known)."""
+"""Batched evaluation of a model at given poses, with no equilibrium solve.
+
+Lengths, strains, forces, moment arms and generalized forces: the robot-driven case, where
+every angle is measured.
+"""
 
 from __future__ import annotations
 

@@ -16,8 +16,8 @@ from ligsim.model.model import Structure
 
 __all__ = [
     "body_poses",
-    "element_lengths",
     "element_directions",
+    "element_lengths",
     "landmark_positions",
     "measures",
     "moment_arms",

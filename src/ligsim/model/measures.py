@@ -1,6 +1,8 @@
-"""Named measurements of a pose: landmark distances, plane angles, Cardan and Grood–Suntay
-angles. A model's ``measures`` compile into scalar *channels* (``knee.flexion``,
-``medial_clear_space``) that protocols report and limit on."""
+"""Named measurements of a pose: landmark distances, plane angles, Cardan and Grood–Suntay.
+
+A model's ``measures`` compile into scalar *channels* (``knee.flexion``,
+``medial_clear_space``) that protocols report and limit on.
+"""
 
 from __future__ import annotations
 
@@ -95,8 +97,7 @@ def measure_values(structure, params, rot: Array, org: Array, marks: Array) -> A
             n = rot[kind[3]] @ d[0]
             ref = rot[kind[4]] @ d[1]
             v = marks[kind[2]] - marks[kind[1]]
-            project = lambda w: w - jnp.dot(w, n) * n  # noqa: E731
-            a, b = project(ref), project(v)
+            a, b = ref - jnp.dot(ref, n) * n, v - jnp.dot(v, n) * n
             out.append(jnp.arctan2(jnp.dot(jnp.cross(a, b), n), jnp.dot(a, b))[None])
         elif kind[0] == "cardan":
             rel = rot[kind[2]].T @ rot[kind[1]]

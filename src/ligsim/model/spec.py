@@ -26,7 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, create_model, field_validator
 
 from ligsim.laws import LINE_LAWS
 
-__all__ = ["ModelSpec", "GROUND"]
+__all__ = ["GROUND", "ModelSpec"]
 
 #: The implicit root body, fixed in space.
 GROUND = "ground"
@@ -74,8 +74,11 @@ class CoordinateStiffness(_Strict):
 
 
 class Coordinate(_Strict):
-    """One joint coordinate. Rotations compose body-fixed in listed order; translations
-    are along axes of the joint's parent frame."""
+    """One joint coordinate.
+
+    Rotations compose body-fixed in listed order; translations run along the axes of the
+    joint's parent frame.
+    """
 
     type: Literal["rotation", "translation"]
     axis: Literal["x", "y", "z"] | Vec3
@@ -228,8 +231,10 @@ class BodyDirection(_Strict):
 
 
 class DistanceMeasure(_Strict):
-    """Distance (length) from landmark ``start`` to ``end``, along a body-fixed direction if
-    ``along`` is given, else the Euclidean distance."""
+    """Distance (length) from landmark ``start`` to ``end``.
+
+    Along a body-fixed direction if ``along`` is given, else the Euclidean distance.
+    """
 
     type: Literal["distance"]
     start: str
@@ -238,8 +243,11 @@ class DistanceMeasure(_Strict):
 
 
 class PlaneAngleMeasure(_Strict):
-    """Angle (angle unit) of the vector ``start → end`` projected on the plane normal to
-    ``normal``, measured from ``reference`` (also projected), right-handed about ``normal``."""
+    """Angle (angle unit) of the vector ``start → end`` within a plane.
+
+    Both it and ``reference`` are projected on the plane normal to ``normal``; the angle is
+    right-handed about ``normal``.
+    """
 
     type: Literal["plane_angle"]
     start: str
@@ -249,8 +257,10 @@ class PlaneAngleMeasure(_Strict):
 
 
 class CardanMeasure(_Strict):
-    """Cardan angles (angle unit) of ``body`` relative to ``relative_to``; ``component``
-    picks one of the three (0, 1, 2) in ``sequence`` order, or all when omitted."""
+    """Cardan angles (angle unit) of ``body`` relative to ``relative_to``.
+
+    ``component`` picks one of the three (0, 1, 2) in ``sequence`` order, or all when omitted.
+    """
 
     type: Literal["cardan"]
     body: str

@@ -49,9 +49,9 @@ class _Runner:
         self.params = {k: jnp.asarray(v) for k, v in model.params.items()}
         u = protocol.units
         self.scale_coord = {n: (ANGLE_UNITS[u.angle] if t == "rotation" else LENGTH_UNITS[u.length])
-                            for n, t in zip(s.coordinate_names, s.coordinate_types)}
+                            for n, t in zip(s.coordinate_names, s.coordinate_types, strict=True)}
         self.scale_load = {n: (1.0 if k == "force" else _MOMENT[u.moment])
-                           for n, k in zip(s.load_names, s.load_kinds)}
+                           for n, k in zip(s.load_names, s.load_kinds, strict=True)}
         self.channels = list(s.coordinate_names) + list(s.measure_channels)
         self._check_names()
 
@@ -84,7 +84,7 @@ class _Runner:
         presc = np.tile(self.model.params["coordinate_value"][list(self.s.prescribed)], (n, 1))
         loads = np.tile(self.model.params["load_value"], (n, 1))
         for i, label in enumerate(labels):
-            for axis, value in zip(axes, label):
+            for axis, value in zip(axes, label, strict=True):
                 self._apply(self.protocol.conditions[axis][value], presc[i], loads[i])
         x = np.tile(self.model.params["coordinate_value"][list(self.s.free)], (n, 1))
         return axes, labels, _State(presc, loads, x, np.ones(n, bool))

@@ -9,7 +9,7 @@ with respect to model parameters come from the implicit function theorem
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any, Literal
 
@@ -53,7 +53,7 @@ class SolverOptions:
 
     tol_force: float = 1e-6
     tol_moment: float = 1e-6
-    newton: NewtonOptions = NewtonOptions()
+    newton: NewtonOptions = field(default_factory=NewtonOptions)
 
 
 def _jnp_params(params: Mapping[str, Array]) -> dict[str, Array]:
@@ -127,7 +127,8 @@ def _batch_size(values: Sequence[Array]) -> int:
     try:
         shape = np.broadcast_shapes(*shapes) if shapes else ()
     except ValueError:
-        raise ProtocolError(f"condition arrays do not broadcast together; got shapes {shapes}")
+        rule = "condition arrays must broadcast together"
+        raise ProtocolError(f"{rule}; got shapes {shapes}") from None
     if len(shape) > 1:
         raise ProtocolError(f"conditions must be scalars or 1-D arrays; got shape {shape}")
     return shape[0] if shape else 1

@@ -6,9 +6,10 @@ The core is a pure function of JAX arrays so that ``vmap`` batches it over condi
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from enum import IntEnum
-from typing import Any, Callable
+from typing import Any
 
 import jax
 import jax.numpy as jnp
@@ -104,7 +105,7 @@ def newton_solve(
         return jnp.all(jnp.abs(r) <= 1.0)
 
     def cond(state):
-        x, r, damping, it, status = state
+        *_, it, status = state
         return (it < options.max_iter) & (status < 0)
 
     def body(state):

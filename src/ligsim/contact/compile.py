@@ -1,0 +1,267 @@
+"""Model hooks: compile a document's ``contacts`` and evaluate their total energy.
+
+``compile_contacts(spec, body_index, length_scale)`` returns a hashable static structure
+and a flat dict of SI arrays (names start with ``contact``) that join the model's
+``structure`` and ``params``; ``contact_energy(static, params, R, p)`` is the scalar energy
+(J) that joins :func:`ligsim.model.forces.elastic_energy`, so contact forces are ``-dV/dq``
+like every other conservative element.
+
+A pair reads (file units)::
+
+    contacts:
+      medial_tf:
+        body_a: femur                # carries the spheres (point) or the samples (pressure)
+        body_b: tibia                # carries the signed-distance surface
+        surface_a: {type: sphere, center: [-23.8, 0, 0], radius: 36}
+        surface_b: {type: sphere, center: [-23.8, 0, 40], radius: 37.2, invert: true}
+        stiffness: 5000              # point: N/length^τ ; pressure: N/length^(2+τ)
+        exponent: 2.2
+        method: point                # optional once ContactPair has it; default point
+
+``surface_a`` may also carry ``sample_spacing`` (length; pressure method) and ``blend``
+(length; smooth clip width of point-method spheres clipped by planes). The exponent is
+static (fixed at compile time); the stiffness and all geometry are differentiable.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ligsim._errors import ModelError
+from ligsim.contact.pairs import (
+    point_energy,
+    point_force_magnitude,
+    point_overlaps,
+    pressure_energy,
+    pressure_force_magnitude,
+    relative_points,
+)
+from ligsim.contact.surfaces import Node, compile_surface, sample_surface, signed_distance
+
+__all__ = [
+    "compile_contacts",
+    "contact_energy",
+    "contact_forces",
+    "contact_parameter_locations",
+    "contact_reports",
+]
+
+Array = Any
+METHODS = ("point", "pressure")
+
+
+def _method(pair: Any, source: str, name: str) -> str:
+    method = getattr(pair, "method", None) or "point"
+    if method not in METHODS:
+        raise ModelError(f"{source}: contacts.{name}.method: must be one of point, pressure; "
+                         f"got {method!r}")
+    return method
+
+
+def _sphere_parts(node: Node, source: str, path: str) -> list[tuple[str, list[Node]]]:
+    """``(sphere key, clip plane nodes)`` of a point-method surface A."""
+    kind, key, invert, children = node
+    if kind == "sphere" and not invert:
+        return [(key, [])]
+    if kind == "union" and not invert:
+        return [s for c in children for s in _sphere_parts(c, source, path)]
+    if kind == "intersection" and not invert:
+        spheres = [c for c in children if c[0] == "sphere" and not c[2]]
+        planes = [c for c in children if c[0] == "plane"]
+        if len(spheres) == 1 and len(spheres) + len(planes) == len(children):
+            return [(spheres[0][1], planes)]
+    raise ModelError(
+        f"{source}: {path}: method point needs spheres, unions of them, or a sphere "
+        f"intersected with planes (use method: pressure for other shapes); got type {kind!r}"
+    )
+
+
+def _point_arrays(node: Node, p: dict, source: str, path: str) -> dict[str, np.ndarray]:
+    parts = _sphere_parts(node, source, path)
+    g = max((len(planes) for _, planes in parts), default=0)
+    m = len(parts)
+    out = {"centers": np.zeros((m, 3)), "radii": np.zeros(m), "gate_point": np.zeros((m, g, 3)),
+           "gate_normal": np.zeros((m, g, 3)), "gate_mask": np.zeros((m, g))}
+    for i, (key, planes) in enumerate(parts):
+        out["centers"][i] = p[f"{key}.center"]
+        out["radii"][i] = p[f"{key}.radius"]
+        for j, (_, pk, inv, _) in enumerate(planes):
+            out["gate_point"][i, j] = p[f"{pk}.point"]
+            out["gate_normal"][i, j] = -p[f"{pk}.normal"] if inv else p[f"{pk}.normal"]
+            out["gate_mask"][i, j] = 1.0
+    return out
+
+
+def _length_option(surface: dict, field: str, scale: float, source: str, path: str) -> float:
+    value = surface.get(field, 0.0)
+    if isinstance(value, bool) or not isinstance(value, int | float) or value < 0:
+        raise ModelError(f"{source}: {path}.{field}: must be a number >= 0; got {value!r}")
+    return float(value) * scale
+
+
+def compile_contacts(
+    spec: Any, body_index: dict[str, int], length_scale: float, *,
+    base_dir: str | None = None, source: str = "<model>",
+) -> tuple[tuple, dict[str, np.ndarray]]:
+    """Compile ``spec.contacts`` into a static structure and SI parameter arrays.
+
+    Parameters
+    ----------
+    spec : ModelSpec
+        Any object with a ``contacts`` mapping of name → ContactPair.
+    body_index : dict
+        Body name → index into the model's body arrays (``ground`` included).
+    length_scale : float
+        Metres per file length unit.
+    base_dir : str, optional
+        Directory for relative mesh files (the model file's directory).
+    source : str
+        File name for error messages.
+
+    Returns
+    -------
+    static : tuple
+        One hashable entry per pair:
+        ``(name, body_a, body_b, method, exponent, blend, node_b)``.
+    params : dict of numpy arrays
+        ``contact_stiffness`` (n_pairs,), SI (N/m^τ or N/m^(2+τ)); per pair
+        ``contact.<name>.a.*`` (spheres or samples of A) and ``contact.<name>.b.*``
+        (surface B). Empty when there are no contacts.
+    """
+    static, params, stiffness = [], {}, []
+    for name, pair in spec.contacts.items():
+        path = f"contacts.{name}"
+        method = _method(pair, source, name)
+        tau = float(pair.exponent)
+        if tau < 1.0:
+            raise ModelError(f"{source}: {path}.exponent: must be >= 1 (a contact stiffness "
+                             f"finite at first touch); got {tau!r}")
+        kw = {"length_scale": length_scale, "base_dir": base_dir, "source": source}
+        node_a, pa, aux_a = compile_surface(pair.surface_a, key=f"contact.{name}.a_surface",
+                                            path=f"{path}.surface_a", **kw)
+        node_b, pb, _ = compile_surface(pair.surface_b, key=f"contact.{name}.b",
+                                        path=f"{path}.surface_b", **kw)
+        params.update(pb)
+        blend = _length_option(pair.surface_a, "blend", length_scale, source, f"{path}.surface_a")
+        if method == "point":
+            arrays = _point_arrays(node_a, pa, source, f"{path}.surface_a")
+            stiffness.append(pair.stiffness / length_scale**tau)
+        else:
+            spacing = _length_option(pair.surface_a, "sample_spacing", length_scale, source,
+                                     f"{path}.surface_a")
+            if spacing <= 0:
+                raise ModelError(f"{source}: {path}.surface_a.sample_spacing: method pressure "
+                                 f"needs a sample spacing > 0; got {spacing!r}")
+            pts, wts = sample_surface(node_a, pa, spacing, aux_a)
+            arrays = {"points": pts, "weights": wts}
+            stiffness.append(pair.stiffness / length_scale ** (tau + 2.0))
+        params.update({f"contact.{name}.a.{k}": v for k, v in arrays.items()})
+        static.append((name, body_index[pair.body_a], body_index[pair.body_b], method, tau,
+                       blend, node_b))
+    if static:
+        params["contact_stiffness"] = np.asarray(stiffness, dtype=float)
+    return tuple(static), params
+
+
+def contact_parameter_locations(
+    spec: Any, length_scale: float, length_unit: str,
+) -> dict[str, tuple[str, tuple[int, ...], float, str]]:
+    """Dotted paths of the pairs' stiffnesses → ``(key, index, scale, unit)``.
+
+    Wrap each value in :class:`ligsim.model.model.ParameterLocation` to expose
+    ``contacts.<name>.stiffness`` to ``model.replace``, fitting and sensitivities.
+    """
+    out = {}
+    for i, (name, pair) in enumerate(spec.contacts.items()):
+        tau = float(pair.exponent)
+        power = tau if (getattr(pair, "method", None) or "point") == "point" else tau + 2.0
+        out[f"contacts.{name}.stiffness"] = (
+            "contact_stiffness", (i,), length_scale**-power, f"N/{length_unit}^{power:g}")
+    return out
+
+
+def _pair_terms(entry: tuple, i: int, params: dict, body_r: Array, body_p: Array):
+    name, ia, ib, method, tau, blend, node_b = entry
+    pose_a, pose_b = (body_r[ia], body_p[ia]), (body_r[ib], body_p[ib])
+    k = params["contact_stiffness"][i]
+    pre = f"contact.{name}.a."
+    if method == "point":
+        spheres = {f: params[pre + f] for f in
+                   ("centers", "radii", "gate_point", "gate_normal", "gate_mask")}
+        args = (spheres, node_b, params, pose_a, pose_b)
+        return point_energy, point_force_magnitude, args, {"stiffness": k, "exponent": tau,
+                                                           "blend": blend}
+    args = (params[pre + "points"], params[pre + "weights"], node_b, params, pose_a, pose_b)
+    return pressure_energy, pressure_force_magnitude, args, {"stiffness": k, "exponent": tau}
+
+
+def contact_energy(static: tuple, params: dict[str, Array], body_R: Array,
+                   body_p: Array) -> Array:
+    """Total elastic contact energy (J) at one pose; pure ``jax.numpy``.
+
+    Parameters
+    ----------
+    static : tuple
+        From :func:`compile_contacts`.
+    params : dict of arrays
+        The model's parameters (containing the ``contact*`` entries).
+    body_R : array, shape (n_bodies, 3, 3)
+    body_p : array, shape (n_bodies, 3), m
+        Body poses in ground (:func:`ligsim.model.kinematics.body_poses`).
+    """
+    total = jnp.zeros(())
+    for i, entry in enumerate(static):
+        energy, _, args, kw = _pair_terms(entry, i, params, body_R, body_p)
+        total = total + energy(*args, **kw)
+    return total
+
+
+def contact_forces(static: tuple, params: dict[str, Array], body_R: Array,
+                   body_p: Array) -> tuple[Array, Array]:
+    """Per pair: the resultant contact force on body B in ground (N), and its normal sum.
+
+    Returns
+    -------
+    resultant : array, shape (n_pairs, 3)
+        ``-∂E/∂p_B``: the net force A exerts on B, in ground axes.
+    normal_sum : array, shape (n_pairs,)
+        Sum of the local normal force magnitudes (N), e.g. medial + lateral of one pair.
+    """
+    if not static:
+        return jnp.zeros((0, 3)), jnp.zeros(0)
+    res, mag = [], []
+    for i, entry in enumerate(static):
+        energy, magnitude, args, kw = _pair_terms(entry, i, params, body_R, body_p)
+        ib = entry[2]
+
+        def shifted(dp, energy=energy, ib=ib, i=i, entry=entry):
+            e, _, a, k = _pair_terms(entry, i, params, body_R, body_p.at[ib].add(dp))
+            return e(*a, **k)
+
+        res.append(-jax.grad(shifted)(jnp.zeros(3)))
+        mag.append(magnitude(*args, **kw))
+    return jnp.stack(res), jnp.stack(mag)
+
+
+def contact_reports(static: tuple, params: dict[str, Array], body_R: Array,
+                    body_p: Array) -> Array:
+    """Largest overlap (m) of every pair at one pose, shape (n_pairs,); negative = gap."""
+    out = []
+    for entry in static:
+        name, ia, ib, method, _tau, blend, node_b = entry
+        pose_a, pose_b = (body_R[ia], body_p[ia]), (body_R[ib], body_p[ib])
+        pre = f"contact.{name}.a."
+        if method == "point":
+            spheres = {f: params[pre + f] for f in
+                       ("centers", "radii", "gate_point", "gate_normal", "gate_mask")}
+            overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b,
+                                             blend=blend)
+            out.append(jnp.max(jnp.where(weight > 0, overlap, -jnp.inf)))
+        else:
+            x = relative_points(params[pre + "points"], pose_a, pose_b)
+            out.append(jnp.max(-signed_distance(node_b, params, x)))
+    return jnp.stack(out) if out else jnp.zeros(0)

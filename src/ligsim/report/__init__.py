@@ -1,0 +1,1 @@
+"""Reports: Markdown write-ups of studies."""

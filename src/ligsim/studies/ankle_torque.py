@@ -1,0 +1,557 @@
+"""Seed 002: passive ankle torque of a robot-driven 3-DOF ankle, with subject scaling.
+
+The bundled model ``ankle-robot-3dof`` has one joint with three prescribed rotations
+``aa, ie, dp`` (``R = R_aa R_ie R_dp``; DP about +z, IE about +x, AA about -y of the tibia
+frame, so dorsiflexion, inversion and abduction are positive for a right foot). Everything
+here is the *robot-driven* case: all three angles are measured, nothing is solved.
+
+**Torque sign convention.** ``torque`` is the generalized force ``Q = -dV/dθ`` that the
+passive tissues (elastic energy ``V``) exert on the foot, conjugate to each angle (N·m per
+rad). It resists the motion: negative in dorsiflexion, positive in plantarflexion. The
+torque a robot must apply to hold the pose is ``-Q``. Because the three rotations are a
+Cardan sequence, ``Q`` about IE and AA are moments about the (moving) sequence axes, not
+about fixed ground axes; at the neutral pose they coincide.
+
+References
+----------
+.. [S2] Zhang M, Davies TC, Xie S et al. "A Robot-Driven Computational Model for Estimating
+   Passive Ankle Torque with Subject-Specific Adaptation", IEEE TBME (seed 002).
+.. [R05] Rasmussen J, de Zee M, Damsgaard M et al. "A General Method for Scaling
+   Musculo-Skeletal Models", Int Symp Computer Simulation in Biomechanics, 2005.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from importlib import metadata, resources
+from pathlib import Path
+from typing import Any, Literal
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+import xarray as xr
+import yaml
+from numpy.typing import ArrayLike, NDArray
+
+from ligsim._errors import ModelError
+from ligsim.analysis.metrics import mad, nrmsd, rmsd
+from ligsim.model.evaluate import evaluate_poses
+from ligsim.model.forces import generalized_forces
+from ligsim.model.kinematics import element_lengths, slack_lengths
+from ligsim.model.model import Model
+
+__all__ = [
+    "DOFS",
+    "MODEL_NAME",
+    "PassiveTorqueEstimator",
+    "load_base_model",
+    "participants",
+    "rasmussen_factors",
+    "read_torque_curves",
+    "scale_rasmussen",
+    "scaled_for",
+    "synthetic_curves",
+    "table2",
+    "table3",
+    "table4",
+    "table5",
+    "torque_dataset",
+]
+
+MODEL_NAME = "ankle-robot-3dof"
+#: Output order of the three rotations (the model lists them aa, ie, dp).
+DOFS = ("dp", "ie", "aa")
+#: Base subject of [S2] II.B: young adult male.
+BASE_HEIGHT_M, BASE_MASS_KG, BASE_SEX = 1.80, 75.0, "m"
+#: Non-fat, non-muscle mass fraction of [S2] eq. (5).
+R_OTHER = 0.5
+#: Fat fraction regression R_fat = c0 + c1 BMI + c2 BMI^2 of [S2] eq. (6). The women's c2 is
+#: printed 0.000159 in our copy; 0.000156 (the value of public implementations of the same
+#: regression) reproduces every S2 of Table II to two decimals, 0.000159 misses participants
+#: 8 and 9 by 0.01. ASSUMPTION: 0.000156.
+FAT_REGRESSION = {"m": (-0.09, 0.0149, -0.00009), "f": (-0.08, 0.0203, -0.000156)}
+SYNTHETIC_FILE = "ankle_torque_synthetic.csv"
+_NM = "N*m"
+
+
+def _data(name: str) -> Path:
+    return Path(str(resources.files("ligsim.studies") / "data" / name))
+
+
+def _version() -> str:
+    try:
+        return metadata.version("ligsim")
+    except metadata.PackageNotFoundError:  # pragma: no cover
+        return "unknown"
+
+
+def load_base_model() -> Model:
+    """The bundled ``ankle-robot-3dof`` model (base subject 1.80 m, 75 kg, male)."""
+    path = Path(str(resources.files("ligsim.model") / "library" / f"{MODEL_NAME}.yaml"))
+    return Model.from_spec(yaml.safe_load(path.read_text()), source=MODEL_NAME)
+
+
+def _dof_index(model: Model) -> list[int]:
+    names = model.coordinate_names
+    missing = [d for d in DOFS if d not in names]
+    if missing:
+        raise ModelError(f"{model.source}: coordinates: must include dp, ie, aa; "
+                         f"got {list(names)}")
+    return [names.index(d) for d in DOFS]
+
+
+def _poses(model: Model, angles_rad: NDArray[np.float64]) -> NDArray[np.float64]:
+    """Full coordinate vectors (n, n_coords) from (n, 3) angles in DOFS order."""
+    q = np.tile(np.asarray(model.params["coordinate_value"]), (angles_rad.shape[0], 1))
+    q[:, _dof_index(model)] = angles_rad
+    return q
+
+
+# ── outputs at any set of poses ─────────────────────────────────────────────
+
+
+def torque_dataset(
+    model: Model, dp_deg: ArrayLike, ie_deg: ArrayLike = 0.0, aa_deg: ArrayLike = 0.0
+) -> xr.Dataset:
+    """Passive torques and per-element outputs at every pose.
+
+    Parameters
+    ----------
+    model : Model
+        A model with rotation coordinates ``dp``, ``ie`` and ``aa`` (e.g.
+        :func:`load_base_model`, or a :func:`scale_rasmussen` result).
+    dp_deg, ie_deg, aa_deg : array_like, shape (n,) or scalar
+        Dorsiflexion, inversion and abduction (deg, ISB signs); broadcast together.
+
+    Returns
+    -------
+    xarray.Dataset
+        Dims ``pose`` (n), ``element``, ``dof`` (dp, ie, aa). Variables: ``torque`` (pose,
+        dof) N·m, total ``Q = -dV/dθ`` (see module docstring for the sign);
+        ``torque_muscles``, ``torque_ligaments`` (pose, dof) N·m; ``length`` m, ``strain``,
+        ``force`` N (pose, element); ``moment_arm`` m and ``element_torque`` N·m (pose,
+        element, dof), ``element_torque = force * moment_arm``; ``slack_length`` (element) m.
+        Coordinates ``dp_deg, ie_deg, aa_deg`` on ``pose`` and ``kind`` on ``element``.
+
+    Examples
+    --------
+    >>> ds = torque_dataset(load_base_model(), [-20.0, 0.0, 20.0])
+    >>> ds.torque.sel(dof="dp").values.round(2).tolist()
+    [17.35, 0.0, -2.85]
+    """
+    dp, ie, aa = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float))
+                                       for a in (dp_deg, ie_deg, aa_deg)))
+    angles = np.deg2rad(np.stack([dp, ie, aa], axis=-1))
+    out = evaluate_poses(model, _poses(model, angles))
+    idx = _dof_index(model)
+    kinds = np.asarray(model.structure.element_kinds)
+    arms = out["moment_arms"][:, :, idx]
+    element_torque = out["element_generalized_forces"][:, :, idx]
+    pose_e, pose_e_dof = ("pose", "element"), ("pose", "element", "dof")
+    ds = xr.Dataset(
+        {
+            "torque": (("pose", "dof"), out["generalized_forces"][:, idx], {"units": _NM}),
+            "torque_muscles": (("pose", "dof"), element_torque[:, kinds == "muscle"].sum(1),
+                               {"units": _NM}),
+            "torque_ligaments": (("pose", "dof"), element_torque[:, kinds == "ligament"].sum(1),
+                                 {"units": _NM}),
+            "length": (pose_e, out["lengths"], {"units": "m"}),
+            "strain": (pose_e, out["strains"], {"units": "1"}),
+            "force": (pose_e, out["forces"], {"units": "N"}),
+            "moment_arm": (pose_e_dof, arms, {"units": "m", "sign": "-dL/dθ (OpenSim)"}),
+            "element_torque": (pose_e_dof, element_torque, {"units": _NM}),
+            "slack_length": (("element",), out["slack_lengths"], {"units": "m"}),
+        },
+        coords={"dof": list(DOFS), "element": list(model.element_names), "kind": ("element", kinds),
+                "dp_deg": ("pose", dp), "ie_deg": ("pose", ie), "aa_deg": ("pose", aa)},
+        attrs={"model": model.name, "model_hash": model.hash, "ligsim_version": _version(),
+               "torque_sign": "Q = -dV/dθ on the foot (resists motion); robot torque = -Q",
+               "angles": "ISB: dorsiflexion, inversion, abduction positive (right foot)"},
+    )
+    return ds
+
+
+class PassiveTorqueEstimator:
+    """Three angles → three passive torques, compiled once for a control loop.
+
+    Builds one jit-compiled, ahead-of-time lowered function of a (3,) angle vector with the
+    model's numbers baked in as constants: each call is a single XLA dispatch. On one CPU
+    core a call takes about 10–20 µs (see ``BENCHMARKS.md``, "Ankle torque (issue 3)").
+
+    Parameters
+    ----------
+    model : Model
+        A model with rotation coordinates ``dp``, ``ie``, ``aa``.
+
+    Examples
+    --------
+    >>> est = PassiveTorqueEstimator(load_base_model())
+    >>> est.torque_deg(-20.0, 0.0, 0.0).round(2).tolist()
+    [17.35, -8.99, 1.91]
+    """
+
+    def __init__(self, model: Model) -> None:
+        self.model = model
+        structure = model.structure
+        params = {k: jnp.asarray(v) for k, v in model.params.items()}
+        slack = slack_lengths(structure, params)
+        q0 = jnp.asarray(model.params["coordinate_value"])
+        idx = jnp.asarray(_dof_index(model))
+        loads = jnp.asarray(model.params["load_value"])
+
+        def one(angles):
+            q = q0.at[idx].set(angles)
+            return generalized_forces(structure, params, q, loads, slack)[idx]
+
+        self._one = jax.jit(one).lower(jnp.zeros(3)).compile()
+        self._batch = jax.jit(jax.vmap(one))
+
+    def __call__(self, dp: float, ie: float, aa: float) -> NDArray[np.float64]:
+        """Torques ``[Q_dp, Q_ie, Q_aa]`` (3,) N·m at angles in rad."""
+        return np.asarray(self._one(np.array((dp, ie, aa), dtype=np.float64)))
+
+    def torque_deg(self, dp_deg: float, ie_deg: float, aa_deg: float) -> NDArray[np.float64]:
+        """Torques (3,) N·m at angles in degrees."""
+        return self(*np.deg2rad((dp_deg, ie_deg, aa_deg)))
+
+    def batch(self, angles: ArrayLike) -> NDArray[np.float64]:
+        """Torques (n, 3) N·m at angles (n, 3) rad, columns dp, ie, aa."""
+        return np.asarray(self._batch(jnp.asarray(np.atleast_2d(angles), dtype=jnp.float64)))
+
+
+# ── Rasmussen 2005 scaling ──────────────────────────────────────────────────
+
+
+def _fat_fraction(bmi: float, sex: str) -> float:
+    c0, c1, c2 = FAT_REGRESSION[sex]
+    return c0 + c1 * bmi + c2 * bmi**2
+
+
+def _check_subject(height_m: float, mass_kg: float, sex: str) -> str:
+    for name, v, lo, hi in (("height_m", height_m, 0.5, 2.5), ("mass_kg", mass_kg, 10, 300)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and lo <= v <= hi):
+            raise ValueError(f"{name}: must be a number in [{lo}, {hi}]; got {v!r}")
+    key = {"m": "m", "male": "m", "f": "f", "female": "f"}.get(str(sex).lower())
+    if key is None:
+        raise ValueError(f"sex: must be 'm' or 'f'; got {sex!r}")
+    return key
+
+
+def rasmussen_factors(height_m: float, mass_kg: float, sex: str) -> dict[str, Any]:
+    """Geometric and strength scaling factors of [R05] as used in [S2] eqs. (3)–(6).
+
+    ``k_l = H / 1.80``, ``k_m = M / 75``; ``G = diag(√(k_m/k_l), k_l, √(k_m/k_l))`` (y is the
+    long axis); ``S1 = k_m^(2/3)``; ``S2 = (k_m/k_l) (1 - R_other - R_fat) / (1 - R_other -
+    R_fat,base)`` with ``R_other = 0.5`` and ``R_fat`` from BMI (see ``FAT_REGRESSION``).
+
+    Parameters
+    ----------
+    height_m : float
+        Height (m).
+    mass_kg : float
+        Mass (kg).
+    sex : {"m", "f"}
+
+    Returns
+    -------
+    dict
+        ``G`` (3,) ndarray, ``S1``, ``S2``, ``k_l``, ``k_m``, ``BMI`` (kg/m²), ``R_fat``,
+        ``R_fat_base``.
+
+    Examples
+    --------
+    >>> f = rasmussen_factors(1.73, 80.0, "m")   # seed 002 participant 1
+    >>> f["G"].round(2).tolist(), round(f["S1"], 2), round(f["S2"], 2)
+    ([1.05, 0.96, 1.05], 1.04, 0.97)
+    """
+    sex = _check_subject(height_m, mass_kg, sex)
+    k_l, k_m = height_m / BASE_HEIGHT_M, mass_kg / BASE_MASS_KG
+    bmi = mass_kg / height_m**2
+    r_fat = _fat_fraction(bmi, sex)
+    r_base = _fat_fraction(BASE_MASS_KG / BASE_HEIGHT_M**2, BASE_SEX)
+    g = math.sqrt(k_m / k_l)
+    return {"G": np.array([g, k_l, g]), "S1": k_m ** (2.0 / 3.0),
+            "S2": k_m / k_l * (1.0 - R_OTHER - r_fat) / (1.0 - R_OTHER - r_base),
+            "k_l": k_l, "k_m": k_m, "BMI": bmi, "R_fat": r_fat, "R_fat_base": r_base}
+
+
+def _scale_geometry(data: dict, g: NDArray[np.float64]) -> None:
+    for joint in data["joints"].values():
+        for side in ("parent_frame", "child_frame"):
+            joint[side]["origin"] = tuple(np.asarray(joint[side]["origin"]) * g)
+    for element in data["elements"].values():
+        for point in element["path"]:
+            point["position"] = tuple(np.asarray(point["position"]) * g)
+    for mark in data["landmarks"].values():
+        mark["position"] = tuple(np.asarray(mark["position"]) * g)
+
+
+def _reference_lengths(model: Model) -> NDArray[np.float64]:
+    params = {k: jnp.asarray(v) for k, v in model.params.items()}
+    return np.asarray(element_lengths(model.structure, params, params["coordinate_value"]))
+
+
+def scale_rasmussen(
+    model: Model, *, height_m: float, mass_kg: float, sex: str,
+    strength: Literal["none", "S1", "S2"] = "none",
+) -> Model:
+    """A new model scaled to a subject by [R05] as in [S2] eqs. (3)–(4).
+
+    ``r = G r_b`` for every path point, landmark and joint-frame origin, in its body's frame
+    (tibia and foot frames share the base model's axes, y vertical). Slack lengths given as a
+    reference strain follow the new geometry; explicit ``slack_length`` values are scaled by
+    the ratio of reference-pose lengths, so every element keeps its reference strain.
+    ``strength`` multiplies each element's force scale, ``F = S F_b`` ([S2] eq. 4): muscle
+    ``max_force`` and ligament ``stiffness`` (N/m for the linear springs, so a ligament's
+    force at equal *elongation* scales by S; ASSUMPTION, [S2] does not say which).
+
+    Parameters
+    ----------
+    model : Model
+        The base model (1.80 m, 75 kg, male).
+    height_m, mass_kg, sex :
+        The subject, see :func:`rasmussen_factors`.
+    strength : {"none", "S1", "S2"}
+        Strength factor: none (geometry only), ``S1 = k_m^(2/3)`` or ``S2`` (fat-corrected).
+
+    Returns
+    -------
+    Model
+        With ``metadata.scaling`` recording the subject and factors.
+    """
+    if strength not in ("none", "S1", "S2"):
+        raise ValueError(f"strength: must be 'none', 'S1' or 'S2'; got {strength!r}")
+    f = rasmussen_factors(height_m, mass_kg, sex)
+    s = 1.0 if strength == "none" else f[strength]
+    data = model.spec.model_dump(mode="python")
+    _scale_geometry(data, f["G"])
+    for element in data["elements"].values():
+        law = element["law"]
+        for key in ("max_force", "stiffness", "force"):
+            if key in law:
+                law[key] = law[key] * s
+    data["metadata"] = {**data["metadata"], "scaling": {
+        "method": "Rasmussen et al. 2005 as in seed 002 eqs. (3)-(6)", "height_m": height_m,
+        "mass_kg": mass_kg, "sex": sex, "strength": strength, "S": s,
+        "G": [float(v) for v in f["G"]]}}
+    scaled = Model.from_spec(data, source=f"{model.source} (scaled)")
+    explicit = [n for n, e in model.spec.elements.items()
+                if e.slack_length is not None]
+    if not explicit:
+        return scaled
+    ratio = _reference_lengths(scaled) / _reference_lengths(model)
+    names = list(model.element_names)
+    changes = {f"elements.{n}.slack_length": model.spec.elements[n].slack_length
+               * float(ratio[names.index(n)]) for n in explicit}
+    return scaled.replace(changes)
+
+
+# ── published tables and validation ─────────────────────────────────────────
+
+
+def participants() -> pd.DataFrame:
+    """Seed Table II as printed: participant, sex, age, height_cm, mass_kg, G, S1, BMI, S2."""
+    return pd.read_csv(_data("seed002_table2.csv"), dtype={"participant": str})
+
+
+def scaled_for(model: Model, row: Mapping[str, Any], strength: str) -> Model:
+    """``model`` unscaled for ``strength == 'NS'``, else scaled to a Table II ``row``."""
+    if strength == "NS":
+        return model
+    return scale_rasmussen(model, height_m=float(row["height_cm"]) / 100.0,
+                           mass_kg=float(row["mass_kg"]), sex=str(row["sex"]),
+                           strength=strength)
+
+
+def table2() -> pd.DataFrame:
+    """Table II recomputed beside the printed values (factors rounded to two decimals).
+
+    Columns ``G_table, G_calc, S1_table, S1_calc, S2_table, S2_calc, BMI_table, BMI_calc``;
+    ``*_calc`` are unrounded; ``match`` says whether every factor printed agrees at 2 dp.
+    """
+    rows = []
+    for _, r in participants().iterrows():
+        f = rasmussen_factors(r.height_cm / 100.0, float(r.mass_kg), r.sex)
+        g_table = [float(v) for v in str(r.table_G).strip("[]").split(",")]
+        calc = {"G": f["G"], "S1": f["S1"], "S2": f["S2"]}
+        ok = np.allclose(np.round(f["G"], 2), g_table, atol=1e-9)
+        for key in ("S1", "S2"):
+            if not pd.isna(r[f"table_{key}"]):
+                ok &= abs(round(calc[key], 2) - r[f"table_{key}"]) < 1e-9
+        rows.append({"participant": r.participant, "sex": r.sex, "height_cm": r.height_cm,
+                     "mass_kg": r.mass_kg, "G_table": g_table,
+                     "G_calc": [round(float(v), 4) for v in f["G"]],
+                     "S1_table": r.table_S1, "S1_calc": f["S1"], "S2_table": r.table_S2,
+                     "S2_calc": f["S2"], "BMI_table": r.table_BMI, "BMI_calc": f["BMI"],
+                     "match": bool(ok)})
+    return pd.DataFrame(rows)
+
+
+def _parse_mean_sd(text: Any) -> tuple[float, float]:
+    if not isinstance(text, str) or "±" not in text:
+        return math.nan, math.nan
+    mean, sd = text.split("±")
+    return float(mean), float(sd.split()[0])
+
+
+def _neutral_lengths_mm(model: Model) -> dict[str, float]:
+    lengths = _reference_lengths(model) * 1e3
+    return dict(zip(model.element_names, lengths, strict=True))
+
+
+def table3(model: Model) -> pd.DataFrame:
+    """Neutral ligament lengths (mm) of ``model`` against the meta-analysis of Table III."""
+    ref = pd.read_csv(_data("seed002_table3_table5.csv"))
+    lengths = _neutral_lengths_mm(model)
+    rows = []
+    for _, r in ref.iterrows():
+        mean, sd = _parse_mean_sd(r.combined_meta)
+        model_mm = lengths[r.ligament]
+        rows.append({"ligament": r.ligament, "model_mm": model_mm, "published_mean_mm": mean,
+                     "published_sd_mm": sd, "difference_mm": model_mm - mean,
+                     "within_1sd": abs(model_mm - mean) <= sd})
+    return pd.DataFrame(rows)
+
+
+def table5(model: Model) -> pd.DataFrame:
+    """Neutral ligament lengths (mm) of ``model`` scaled to the two MRI subjects (Table V).
+
+    Lengths depend on G only (strength does not move attachments). ``*_table`` columns are
+    the paper's modelled and measured values as printed (TiCL truncated: NaN).
+    """
+    ref = pd.read_csv(_data("seed002_table3_table5.csv")).set_index("ligament")
+    subjects = participants().set_index("participant")
+    rows = []
+    for subject, tag in (("MRI", "male"), ("MRI_f", "female")):
+        lengths = _neutral_lengths_mm(scaled_for(model, subjects.loc[subject], "none"))
+        for lig, r in ref.iterrows():
+            printed = pd.to_numeric(pd.Series([r[f"model_MRI_{tag}"], r[f"measured_MRI_{tag}"]]),
+                                    errors="coerce")
+            rows.append({"subject": subject, "ligament": lig, "model_mm": lengths[lig],
+                         "paper_model_mm": printed[0], "measured_mm": printed[1],
+                         "model_minus_measured_mm": lengths[lig] - printed[1]})
+    return pd.DataFrame(rows)
+
+
+def read_torque_curves(path: str | Path) -> pd.DataFrame:
+    """Measured DP torque curves from CSV: columns ``participant, dp_deg, torque_Nm``.
+
+    Lines starting with ``#`` are comments. ``torque_Nm`` uses this module's sign: the
+    passive tissues' torque on the foot, negative in dorsiflexion (flip a robot-applied
+    torque). ``participant`` must match Table II (1–9) to be scaled.
+    """
+    df = pd.read_csv(path, comment="#", dtype={"participant": str})
+    missing = {"participant", "dp_deg", "torque_Nm"} - set(df.columns)
+    if missing:
+        raise ValueError(f"{path}: columns: must include participant, dp_deg, torque_Nm; "
+                         f"missing {sorted(missing)}")
+    for col in ("dp_deg", "torque_Nm"):
+        values = pd.to_numeric(df[col], errors="coerce")
+        if not np.isfinite(values).all():
+            bad = int(np.flatnonzero(~np.isfinite(values))[0])
+            raise ValueError(f"{path}: {col}: must be finite numbers; got {df[col].iloc[bad]!r}"
+                             f" in data row {bad + 1}")
+        df[col] = values.astype(float)
+    return df
+
+
+def model_curves(model: Model, curves: pd.DataFrame) -> pd.DataFrame:
+    """Modelled DP torque (IE = AA = 0) for each row of ``curves`` under NS, S1 and S2."""
+    table = participants().set_index("participant")
+    out = []
+    for pid, group in curves.groupby("participant", sort=False):
+        group = group.copy()
+        for strength in ("NS", "S1", "S2"):
+            m = scaled_for(model, table.loc[pid], strength)
+            group[f"model_{strength}_Nm"] = torque_dataset(m, group.dp_deg.to_numpy()).torque.sel(
+                dof="dp").to_numpy()
+        out.append(group)
+    return pd.concat(out, ignore_index=True)
+
+
+def table4(modelled: pd.DataFrame) -> pd.DataFrame:
+    """MAD, RMSD (N·m) and NRMSD (%) per participant and scaling, layout of Table IV.
+
+    ``modelled`` is the output of :func:`model_curves`.
+    """
+    rows = []
+    for pid, g in modelled.groupby("participant", sort=False):
+        row: dict[str, Any] = {"participant": pid}
+        for s in ("NS", "S1", "S2"):
+            m, e = g[f"model_{s}_Nm"].to_numpy(), g.torque_Nm.to_numpy()
+            row[f"MAD_{s}_Nm"], row[f"RMSD_{s}_Nm"] = mad(m, e), rmsd(m, e)
+            row[f"NRMSD_{s}_pct"] = 100.0 * nrmsd(m, e)
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def synthetic_curves(
+    model: Model, *, seed: int = 2, dp_deg: ArrayLike | None = None,
+    strength_cv: float = 0.15, noise_Nm: float = 0.3,
+) -> pd.DataFrame:
+    """SYNTHETIC DP torque curves for participants 1–9 (no participant data are public).
+
+    For each participant: the S2-scaled model, every element's force scale multiplied by a
+    log-normal factor (coefficient of variation ``strength_cv``), evaluated at ``dp_deg``,
+    plus Gaussian noise of SD ``noise_Nm``. Deterministic for a given ``seed``.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Columns ``participant, dp_deg, torque_Nm``.
+    """
+    rng = np.random.default_rng(seed)
+    dp = np.arange(-30.0, 30.1, 2.0) if dp_deg is None else np.asarray(dp_deg, float)
+    frames = []
+    for _, row in participants().iterrows():
+        if not str(row.participant).isdigit():
+            continue
+        truth = scaled_for(model, row, "S2")
+        factors = rng.lognormal(0.0, math.sqrt(math.log1p(strength_cv**2)), len(truth.spec.elements))
+        changes = {}
+        for (name, el), k in zip(truth.spec.elements.items(), factors, strict=True):
+            key = "max_force" if el.kind == "muscle" else "stiffness"
+            changes[f"elements.{name}.law.{key}"] = getattr(el.law, key) * float(k)
+        torque = torque_dataset(truth.replace(changes), dp).torque.sel(dof="dp").to_numpy()
+        torque = torque + rng.normal(0.0, noise_Nm, dp.size)
+        frames.append(pd.DataFrame({"participant": row.participant, "dp_deg": dp,
+                                    "torque_Nm": np.round(torque, 4)}))
+    return pd.concat(frames, ignore_index=True)
+
+
+def run_study() -> dict[str, Any]:
+    """Every number of the seed 002 reproduction: tables, datasets and a summary.
+
+    Returns
+    -------
+    dict
+        ``tables`` (name → DataFrame: table2, table3, table4, table5, curves), ``sweeps``
+        (name → Dataset: dp, ie, aa sweeps of the base model), ``summary`` (JSON-ready).
+    """
+    model = load_base_model()
+    curves = read_torque_curves(_data(SYNTHETIC_FILE))
+    modelled = model_curves(model, curves)
+    tables = {"table2": table2(), "table3": table3(model), "table4": table4(modelled),
+              "table5": table5(model), "curves": modelled}
+    grid = np.arange(-40.0, 40.1, 1.0)
+    sweeps = {"dp": torque_dataset(model, grid), "ie": torque_dataset(model, 0.0, grid),
+              "aa": torque_dataset(model, 0.0, 0.0, grid)}
+    t5 = tables["table5"]
+    summary = {
+        "study": "ankle-torque (seed 002)", "model": model.name, "model_hash": model.hash,
+        "ligsim_version": _version(),
+        "table2_all_match_2dp": bool(tables["table2"].match.all()),
+        "table3_max_abs_difference_mm": float(tables["table3"].difference_mm.abs().max()),
+        "table5_max_abs_model_minus_measured_mm":
+            float(np.nanmax(np.abs(t5.model_minus_measured_mm))),
+        "table4_data": "SYNTHETIC (studies/data/ankle_torque_synthetic.csv), not participant data",
+        "table4_max_NRMSD_pct": {s: float(tables["table4"][f"NRMSD_{s}_pct"].max())
+                                 for s in ("NS", "S1", "S2")},
+        "torque_at_dp_deg": {str(int(a)): float(sweeps["dp"].torque.sel(dof="dp")[i])
+                             for i, a in enumerate(grid) if a % 10 == 0},
+        "torque_sign": sweeps["dp"].attrs["torque_sign"],
+    }
+    return {"model": model, "tables": tables, "sweeps": sweeps, "summary": summary}
