@@ -530,8 +530,8 @@ class _Exporter:
         coord.setDefaultClamped(False)
         coord.setDefaultLocked(s.coordinate_modes[c] == "locked")
         if s.coordinate_modes[c] == "prescribed":
-            self.report.lossy.append(f"coordinate {name}: prescribed in ligsim, exported "
-                                     "unlocked at its value (protocols set the values)")
+            self.report.assume("prescribed coordinates are written unlocked at their value "
+                               "(ligsim protocols set prescribed values per step)")
         if s.coordinate_stiffness[c] != "none":
             self._coordinate_spring(c)
 
@@ -588,7 +588,8 @@ class _Exporter:
                 for k, (frame, loc) in enumerate(points):
                     path.appendNewPathPoint(f"{name}-P{k + 1}", frame, loc)
             self.om.addForce(force)
-            self.report.count("line elements")
+            if law != "Thelen2003PassiveMuscle" or len(points) == 2:
+                self.report.count("line elements")
             if s.element_uses_reference[e]:
                 self.report.assume("reference strains are written as the slack lengths they "
                                    "give at the reference pose")

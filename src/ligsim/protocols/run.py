@@ -20,7 +20,12 @@ from ligsim._errors import ConvergenceError, ProtocolError
 from ligsim._version import __version__
 from ligsim.model.model import Model
 from ligsim.protocols.spec import ProtocolSpec, Setting
-from ligsim.solvers.equilibrium import SolverOptions, solve_batch
+from ligsim.solvers.equilibrium import (
+    SolverOptions,
+    actuator_pairs,
+    initial_unknowns,
+    solve_batch,
+)
 from ligsim.solvers.newton import STATUS_MESSAGES, Status
 from ligsim.units import ANGLE_UNITS, LENGTH_UNITS
 
@@ -87,6 +92,7 @@ class _Runner:
             for axis, value in zip(axes, label, strict=True):
                 self._apply(self.protocol.conditions[axis][value], presc[i], loads[i])
         x = np.tile(self.model.params["coordinate_value"][list(self.s.free)], (n, 1))
+        x = initial_unknowns(self.model, x, self.options.actuators)
         return axes, labels, _State(presc, loads, x, np.ones(n, bool))
 
     def _apply(self, setting: Setting, presc: np.ndarray, loads: np.ndarray) -> None:
@@ -168,7 +174,8 @@ def run_protocol(
     """
     if not isinstance(protocol, ProtocolSpec):
         protocol = ProtocolSpec.model_validate(protocol)
-    run = _Runner(model, protocol, SolverOptions(tol_force, tol_moment))
+    pairs = actuator_pairs(model, protocol.actuators)
+    run = _Runner(model, protocol, SolverOptions(tol_force, tol_moment, actuators=pairs))
     axes, labels, state = run.conditions()
     start = _State(state.prescribed.copy(), state.loads.copy(), state.x.copy(), state.active)
     frames, total = [], sum(st.increments for st in protocol.steps)
@@ -212,7 +219,8 @@ def run_protocol(
                            "prescribed": presc, "loads": loads, "active": active.copy()})
             if step.limit:
                 active = active & ~over
-            state = _State(presc, loads, out["q"][:, list(model.structure.free)], active)
+            x = np.hstack([out["q"][:, list(model.structure.free)], out["actuator_forces"]])
+            state = _State(presc, loads, x, active)
             if progress:
                 progress(len(frames), total, f"{step.name} {k}/{step.increments}")
     return _dataset(run, axes, labels, frames)
@@ -238,7 +246,7 @@ def _dataset(run: _Runner, axes: list[str], labels: list[tuple[str, ...]],
     s = run.s
     stacked = {key: np.stack([fr["out"][key] for fr in frames], axis=1)
                for key in ("q", "lengths", "forces", "reactions", "measures", "status",
-                           "iterations")}
+                           "iterations", "actuator_forces")}
     slack = frames[0]["out"]["slack"]
     safe = np.where(slack > 0, slack, 1.0)
     strain = np.where(slack > 0, stacked["lengths"] / safe - 1.0, 0.0)
@@ -254,6 +262,7 @@ def _dataset(run: _Runner, axes: list[str], labels: list[tuple[str, ...]],
         "strain": (("frame", "element"), strain, "1"),
         "force": (("frame", "element"), stacked["forces"], "N"),
         "reaction": (("frame", "prescribed"), stacked["reactions"], "N or N*m"),
+        "actuator_force": (("frame", "actuator"), stacked["actuator_forces"], "N"),
         "measure": (("frame", "channel"), stacked["measures"], "rad or m"),
         "load_value": (("frame", "load"), np.stack([f["loads"] for f in frames], 1), "N or N*m"),
         "prescribed_value": (("frame", "prescribed"),
@@ -273,6 +282,7 @@ def _dataset(run: _Runner, axes: list[str], labels: list[tuple[str, ...]],
         coordinate=list(s.coordinate_names), element=list(s.element_names),
         channel=list(s.measure_channels), load=list(s.load_names),
         prescribed=[s.coordinate_names[i] for i in s.prescribed],
+        actuator=list(run.protocol.actuators),
     )
     ds = xr.Dataset(variables, coords=coords)
     ds["slack_length"] = (("element",), slack, {"units": "m"})

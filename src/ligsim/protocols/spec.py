@@ -75,6 +75,8 @@ class ProtocolSpec(_Strict):
     units: ProtocolUnits = ProtocolUnits()
     conditions: dict[str, dict[str, Setting]] = {}
     steps: list[Step] = Field(min_length=1)
+    #: ``{ConstantForce element: prescribed coordinate}`` whose tension holds that coordinate.
+    actuators: dict[str, str] = {}
     metadata: dict = {}
 
     @model_validator(mode="after")

@@ -49,11 +49,16 @@ class SolverOptions:
         Largest residual generalized moment on a free rotation (N·m).
     newton : NewtonOptions
         Iteration limit, step limits and line search.
+    actuators : tuple of (int, int)
+        ``(element, coordinate)`` index pairs: the tension of each ``ConstantForce`` element
+        is an unknown whose equation is the equilibrium of the (prescribed) coordinate — a
+        rig's controller at equilibrium, e.g. the quadriceps holding a flexion angle.
     """
 
     tol_force: float = 1e-6
     tol_moment: float = 1e-6
     newton: NewtonOptions = field(default_factory=NewtonOptions)
+    actuators: tuple[tuple[int, int], ...] = ()
 
 
 def _jnp_params(params: Mapping[str, Array]) -> dict[str, Array]:
@@ -61,18 +66,33 @@ def _jnp_params(params: Mapping[str, Array]) -> dict[str, Array]:
 
 
 def _solve_one(structure, options, params, slack, q_base, load_values, x0):
-    """Equilibrium of one condition; returns a dict of outputs for that condition."""
+    """Equilibrium of one condition; returns a dict of outputs for that condition.
+
+    The unknowns are the free coordinates followed by the actuator tensions.
+    """
     free = jnp.asarray(structure.free, int)
-    q_of = lambda x: q_base.at[free].set(x)  # noqa: E731
+    n_free = len(structure.free)
+    act_elements = jnp.asarray([a[0] for a in options.actuators], int)
+    balanced = list(structure.free) + [a[1] for a in options.actuators]
+    equations = jnp.asarray(balanced, int)
+
+    def state_of(x):
+        q = q_base.at[free].set(x[:n_free])
+        if not options.actuators:
+            return q, params
+        tensions = params["law_force"].at[act_elements].set(x[n_free:])
+        return q, {**params, "law_force": tensions}
 
     def residual(x):
-        return generalized_forces(structure, params, q_of(x), load_values, slack)[free]
+        q, p = state_of(x)
+        return generalized_forces(structure, p, q, load_values, slack)[equations]
 
-    rotation = jnp.asarray([structure.coordinate_types[i] == "rotation" for i in structure.free])
+    rotation = jnp.asarray([structure.coordinate_types[i] == "rotation" for i in balanced])
     tol = jnp.where(rotation, options.tol_moment, options.tol_force)
     limit = jnp.where(rotation, options.newton.max_rotation_step,
                       options.newton.max_translation_step)
-    if structure.free:
+    limit = limit.at[n_free:].set(1e4)  # actuator tension may move by up to 10 kN per step
+    if balanced:
         solve = lambda f, x: newton_solve(f, x, tol, limit, options.newton)  # noqa: E731
         tangent = lambda g, y: jnp.linalg.solve(jax.jacfwd(g)(y), y)  # noqa: E731
         x, info = jax.lax.custom_root(residual, x0, solve, tangent, has_aux=True)
@@ -80,13 +100,14 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0):
         x = x0
         info = {"status": jnp.asarray(0.0), "iterations": jnp.asarray(0.0),
                 "residual": jnp.zeros(0)}
-    q = q_of(x)
+    q, params = state_of(x)
     lengths = element_lengths(structure, params, q)
     total = generalized_forces(structure, params, q, load_values, slack)
     return {
         "q": q,
         "lengths": lengths,
         "forces": element_forces(structure, params, lengths, slack),
+        "actuator_forces": x[n_free:],
         "reactions": -total[jnp.asarray(structure.prescribed, int)],
         "measures": measures(structure, params, q),
         **info,
@@ -181,6 +202,30 @@ def condition_arrays(
     return q_base, load_values, np.ascontiguousarray(x0)
 
 
+def actuator_pairs(
+    model: Model, actuators: Mapping[str, str] | None
+) -> tuple[tuple[int, int], ...]:
+    """Index pairs ``(element, coordinate)`` of ``{element: prescribed coordinate}``."""
+    s, pairs = model.structure, []
+    presc = [s.coordinate_names[i] for i in s.prescribed]
+    for element, coordinate in (actuators or {}).items():
+        if element not in s.element_names or \
+                s.element_laws[s.element_names.index(element)] != "ConstantForce":
+            raise ProtocolError(f"{model.source}: actuators.{element}: must name a "
+                                f"ConstantForce element; got {element!r}")
+        if coordinate not in presc:
+            raise ProtocolError(f"{model.source}: actuators.{element}: must name a prescribed "
+                                f"coordinate ({', '.join(presc) or 'none'}); got {coordinate!r}")
+        pairs.append((s.element_names.index(element), s.coordinate_names.index(coordinate)))
+    return tuple(pairs)
+
+
+def initial_unknowns(model: Model, x_free: np.ndarray, pairs: tuple) -> np.ndarray:
+    """Starting unknowns: free coordinates, then each actuator's current tension (N)."""
+    tensions = np.asarray(model.params["law_force"])[[e for e, _ in pairs]]
+    return np.hstack([x_free, np.broadcast_to(tensions, (x_free.shape[0], len(pairs)))])
+
+
 def solve_equilibrium(
     model: Model,
     *,
@@ -190,6 +235,7 @@ def solve_equilibrium(
     tol_force: float = 1e-6,
     tol_moment: float = 1e-6,
     max_iter: int = 60,
+    actuators: Mapping[str, str] | None = None,
     on_fail: Literal["raise", "flag"] = "raise",
 ) -> Equilibrium:
     """Quasi-static equilibrium of ``model`` for one or many conditions.
@@ -207,6 +253,9 @@ def solve_equilibrium(
         Residual tolerances on free translations (N) and rotations (N·m).
     max_iter : int
         Newton iterations per condition.
+    actuators : mapping of str to str, optional
+        ``{element: coordinate}``: solve the tension of each ``ConstantForce`` element so
+        that its prescribed coordinate is in equilibrium (its reaction becomes zero).
     on_fail : {"raise", "flag"}
         Raise :class:`ConvergenceError` when any condition fails, or return the result with
         its ``status`` flagged.
@@ -225,8 +274,11 @@ def solve_equilibrium(
     """
     if on_fail not in ("raise", "flag"):
         raise ValueError(f"on_fail: must be 'raise' or 'flag'; got {on_fail!r}")
-    options = SolverOptions(tol_force, tol_moment, replace(NewtonOptions(), max_iter=max_iter))
+    pairs = actuator_pairs(model, actuators)
+    options = SolverOptions(tol_force, tol_moment, replace(NewtonOptions(), max_iter=max_iter),
+                            pairs)
     q_base, load_values, x0 = condition_arrays(model, prescribed, loads, q0)
+    x0 = initial_unknowns(model, x0, pairs)
     out = solve_batch(model.structure, options, _jnp_params(model.params), q_base,
                       load_values, x0)
     result = Equilibrium.from_arrays(model, {k: np.asarray(v) for k, v in out.items()})

@@ -40,6 +40,8 @@ class Equilibrium:
     iterations : ndarray of int, shape (n,)
     measures : ndarray, shape (n, n_channels)
         The model's measure channels (rad or m).
+    actuator_forces : ndarray, shape (n, n_actuators)
+        Tensions (N) the solve found for the ``actuators`` it was given.
     """
 
     coordinate_names: tuple[str, ...]
@@ -58,6 +60,7 @@ class Equilibrium:
     iterations: NDArray[np.int64]
     measure_channels: tuple[str, ...] = ()
     measures: F64 | None = None
+    actuator_forces: F64 | None = None
 
     @classmethod
     def from_arrays(cls, model: Model, out: dict[str, np.ndarray]) -> Equilibrium:
@@ -76,6 +79,7 @@ class Equilibrium:
             slack_lengths=slack, reactions=out["reactions"], residual=out["residual"],
             status=out["status"].astype(np.int64), iterations=out["iterations"].astype(np.int64),
             measure_channels=s.measure_channels, measures=out["measures"],
+            actuator_forces=out["actuator_forces"],
         )
 
     @property

@@ -39,7 +39,6 @@ from numpy.typing import ArrayLike, NDArray
 from ligsim._errors import ModelError
 from ligsim.analysis.metrics import mad, nrmsd, rmsd
 from ligsim.model.evaluate import evaluate_poses
-from ligsim.model.forces import generalized_forces
 from ligsim.model.kinematics import element_lengths, slack_lengths
 from ligsim.model.model import Model
 
@@ -174,40 +173,112 @@ def torque_dataset(
     return ds
 
 
+def _joint_of(model: Model) -> int:
+    """Index of the joint that carries dp, ie, aa; checks the estimator's assumptions."""
+    st = model.structure
+    idx = _dof_index(model)
+    joints = [j for j, c in enumerate(st.joint_coordinates) if set(idx) <= set(c)]
+    problems = []
+    if not joints or len(st.joint_coordinates[joints[0]]) != 3:
+        problems.append("dp, ie, aa must be the only coordinates of one joint")
+    elif any(st.coordinate_types[c] != "rotation" for c in st.joint_coordinates[joints[0]]):
+        problems.append("the joint's coordinates must be rotations")
+    else:
+        j = joints[0]
+        ends = {st.joint_parent[j], st.joint_child[j]}
+        for e, name in enumerate(st.element_names):
+            lo, hi = st.element_point_start[e], st.element_point_start[e + 1]
+            bodies = st.point_bodies[lo:hi]
+            if hi - lo != 2 or set(bodies) != ends or bodies[1] != st.joint_child[j]:
+                problems.append(f"element {name} must run from the parent to the child body")
+        if st.bushing_names or st.load_names or any(s != "none" for s in
+                                                    st.coordinate_stiffness):
+            problems.append("bushings, loads and coordinate springs are not supported")
+    if problems:
+        raise ModelError(f"{model.source}: PassiveTorqueEstimator: {problems[0]}; got "
+                         f"{len(st.element_names)} elements, joints {list(st.joint_names)}")
+    return joints[0]
+
+
+def _torque_kernel(model: Model):
+    """A pure function (3,) angles [dp, ie, aa] rad → (3,) torques N·m for ``model``.
+
+    Straight two-point elements across one 3-rotation joint: lengths in the parent frame and
+    ``Q = -J^T f`` with ``J = dL/dθ`` from the closed-form derivative of the rotation. Equal
+    to :func:`ligsim.model.forces.generalized_forces` (tested), but gathers elements by law
+    instead of scattering, so one call is a few fused XLA kernels.
+    """
+    from ligsim.geometry.rotations import axis_angle_matrix
+    from ligsim.laws import LINE_LAWS
+
+    st, prm = model.structure, model.params
+    j = _joint_of(model)
+    coords = st.joint_coordinates[j]
+    order = [coords.index(i) for i in _dof_index(model)]  # DOFS position -> joint position
+    axes = jnp.asarray(prm["coordinate_axis"][list(coords)])
+    r_p, o_p = jnp.asarray(prm["joint_parent_R"][j]), jnp.asarray(prm["joint_parent_p"][j])
+    r_c, o_c = jnp.asarray(prm["joint_child_R"][j]), jnp.asarray(prm["joint_child_p"][j])
+    starts = np.asarray(st.element_point_start[:-1])
+    pts = np.asarray(prm["point_position"])
+    p_parent, p_child = jnp.asarray(pts[starts]), jnp.asarray(pts[starts + 1])
+    params = {k: jnp.asarray(v) for k, v in prm.items()}
+    slack = np.asarray(slack_lengths(st, params))
+    groups = []
+    for name, law in LINE_LAWS.items():
+        ix = np.array([i for i, n in enumerate(st.element_laws) if n == name], dtype=int)
+        if ix.size:
+            kw = {p[0]: jnp.asarray(prm[f"law_{p[0]}"][ix]) for p in law.parameters}
+            groups.append((law, ix, jnp.asarray(slack[ix]), kw))
+
+    skews = jnp.stack([jnp.cross(jnp.eye(3), a) for a in axes])  # K_k v = a_k x v
+
+    def kernel(angles):
+        theta = jnp.zeros(3).at[jnp.asarray(order)].set(angles)
+        a = [axis_angle_matrix(axes[k], theta[k]) for k in range(3)]
+        # R and dR/dθ_k = R_p A_1..A_{k-1} K_k A_k..A_3 R_c^T (body-fixed sequence)
+        mats = [a[0] @ a[1] @ a[2], skews[0].T @ a[0] @ a[1] @ a[2],
+                a[0] @ skews[1].T @ a[1] @ a[2], a[0] @ a[1] @ skews[2].T @ a[2]]
+        mats = jnp.einsum("ij,njk,lk->nil", r_p, jnp.stack(mats), r_c)
+        moved = jnp.einsum("nij,ej->nei", mats, p_child) - (mats @ o_c)[:, None, :]
+        d = moved[0] + o_p - p_parent
+        length = jnp.sqrt(jnp.sum(d * d, axis=-1))
+        jac = jnp.einsum("ei,kei->ek", d, moved[1:]) / length[:, None]
+        q = jnp.zeros(3)
+        for law, ix, l0, kw in groups:
+            q = q - law.force(length[ix], l0, **kw) @ jac[ix]
+        return q[jnp.asarray(order)]
+
+    return kernel
+
+
 class PassiveTorqueEstimator:
     """Three angles → three passive torques, compiled once for a control loop.
 
-    Builds one jit-compiled, ahead-of-time lowered function of a (3,) angle vector with the
-    model's numbers baked in as constants: each call is a single XLA dispatch. On one CPU
-    core a call takes about 10–20 µs (see ``BENCHMARKS.md``, "Ankle torque (issue 3)").
+    Compiles (jit) one function of a (3,) angle vector with the model's numbers baked in as
+    constants (:func:`_torque_kernel`); each call is a single XLA dispatch plus the
+    conversion of the result to NumPy. Single-pose latency on one CPU core is tens of
+    microseconds (measured p50/p99 in ``BENCHMARKS.md``, "Ankle torque (issue 3)").
+    Results equal ``torque_dataset(model, ...).torque`` to round-off.
 
     Parameters
     ----------
     model : Model
-        A model with rotation coordinates ``dp``, ``ie``, ``aa``.
+        A model with one joint of three rotations ``dp``, ``ie``, ``aa`` and straight
+        two-point elements across it (``ankle-robot-3dof`` and its scaled versions).
 
     Examples
     --------
     >>> est = PassiveTorqueEstimator(load_base_model())
     >>> est.torque_deg(-20.0, 0.0, 0.0).round(2).tolist()
-    [17.35, -8.99, 1.91]
+    [17.35, 8.99, -1.91]
     """
 
     def __init__(self, model: Model) -> None:
         self.model = model
-        structure = model.structure
-        params = {k: jnp.asarray(v) for k, v in model.params.items()}
-        slack = slack_lengths(structure, params)
-        q0 = jnp.asarray(model.params["coordinate_value"])
-        idx = jnp.asarray(_dof_index(model))
-        loads = jnp.asarray(model.params["load_value"])
-
-        def one(angles):
-            q = q0.at[idx].set(angles)
-            return generalized_forces(structure, params, q, loads, slack)[idx]
-
-        self._one = jax.jit(one).lower(jnp.zeros(3)).compile()
-        self._batch = jax.jit(jax.vmap(one))
+        kernel = _torque_kernel(model)
+        self._one = jax.jit(kernel)
+        self._batch = jax.jit(jax.vmap(kernel))
+        self._one(np.zeros(3))
 
     def __call__(self, dp: float, ie: float, aa: float) -> NDArray[np.float64]:
         """Torques ``[Q_dp, Q_ie, Q_aa]`` (3,) N·m at angles in rad."""
