@@ -16,7 +16,8 @@ from ligsim._errors import LigError
 __all__ = ["main"]
 
 #: Command modules, each with ``register(subparsers)``.
-COMMANDS = ("ligsim.cli.model_cmd", "ligsim.cli.run_cmd")
+COMMANDS = ("ligsim.cli.model_cmd", "ligsim.cli.run_cmd", "ligsim.cli.torque_cmd",
+            "ligsim.cli.reproduce_cmd")
 
 
 def build_parser() -> argparse.ArgumentParser:

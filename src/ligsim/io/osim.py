@@ -446,6 +446,8 @@ class _Exporter:
     """Builds an ``opensim.Model`` from a compiled ligsim model."""
 
     def __init__(self, model: Model, report: ExportReport) -> None:
+        import jax
+
         from ligsim.model.kinematics import slack_lengths
         from ligsim.units import ANGLE_UNITS, LENGTH_UNITS
 
@@ -455,7 +457,9 @@ class _Exporter:
         self.angle = ANGLE_UNITS[model.spec.units.angle]
         params = {k: np.asarray(v) for k, v in model.params.items()}
         self.params = params
-        self.slack = np.asarray(slack_lengths(model.structure, params))
+        # Compiled: op-by-op evaluation of the reference poses is several times slower.
+        slack = jax.jit(slack_lengths, static_argnums=0)(model.structure, params)
+        self.slack = np.asarray(slack)
         self.om = self.osim.Model()
         self.om.setName(model.name)
         self.om.setGravity(self.vec([0.0, 0.0, 0.0]))

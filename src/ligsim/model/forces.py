@@ -100,28 +100,36 @@ def _load_vectors(structure: Structure, params: Params, rot: Array, values: Arra
     return values[:, None] * d
 
 
+def _virtual_work(structure: Structure, params: Params, q_virtual: Array, q: Array,
+                  load_values: Array) -> Array:
+    """Work of the loads, as set at ``q``, over a virtual displacement to ``q_virtual``.
+
+    Its gradient in ``q_virtual`` at ``q_virtual == q`` is ``J_p^T F + J_w^T M``: for a
+    moment, ``R(q_virtual) R(q)^T`` is ``I + skew(dθ)`` to first order.
+    """
+    idx = jnp.asarray(structure.load_bodies, int)
+    rot, _ = body_poses(structure, params, q)
+    rot_v, org_v = body_poses(structure, params, q_virtual)
+    vectors = _load_vectors(structure, params, rot, load_values)
+    points = jnp.einsum("nij,nj->ni", rot_v[idx], params["load_point"]) + org_v[idx]
+    turn = jnp.einsum("nik,njk->nij", rot_v[idx], rot[idx])
+    angles = 0.5 * jnp.stack([turn[:, 2, 1] - turn[:, 1, 2], turn[:, 0, 2] - turn[:, 2, 0],
+                              turn[:, 1, 0] - turn[:, 0, 1]], axis=1)
+    is_force = jnp.asarray([k == "force" for k in structure.load_kinds])[:, None]
+    return jnp.sum(vectors * jnp.where(is_force, points, angles))
+
+
 def external_generalized_forces(
     structure: Structure, params: Params, q: Array, load_values: Array
 ) -> Array:
     """Generalized forces of the named loads by virtual work, shape (n_coords,).
 
-    ``load_values`` (n_loads,) are in N (forces) or N·m (moments).
+    ``load_values`` (n_loads,) are in N (forces) or N·m (moments). Differentiating this in
+    ``q`` includes the turning of follower loads.
     """
     if not structure.load_names:
         return jnp.zeros_like(q)
-    idx = jnp.asarray(structure.load_bodies, int)
-    poses = lambda x: body_poses(structure, params, x)  # noqa: E731
-    rot, _ = poses(q)
-    d_rot, d_org = jax.jacfwd(poses)(q)  # (nb,3,3,nc), (nb,3,nc)
-    vectors = _load_vectors(structure, params, rot, load_values)
-    local = params["load_point"]
-    # Velocity Jacobian of each load point, and angular-velocity Jacobian of each body.
-    j_point = jnp.einsum("nijc,nj->nic", d_rot[idx], local) + d_org[idx]
-    w_hat = jnp.einsum("nikc,njk->nijc", d_rot[idx], rot[idx])
-    j_ang = jnp.stack([w_hat[:, 2, 1], w_hat[:, 0, 2], w_hat[:, 1, 0]], axis=1)
-    is_force = jnp.asarray([k == "force" for k in structure.load_kinds])[:, None]
-    jac = jnp.where(is_force[..., None], j_point, j_ang)
-    return jnp.einsum("nic,ni->c", jac, vectors)
+    return jax.grad(_virtual_work, argnums=2)(structure, params, q, q, load_values)
 
 
 def generalized_forces(
@@ -133,5 +141,11 @@ def generalized_forces(
     vanishes on the free coordinates; on a prescribed coordinate, its negative is the
     reaction the drive must supply.
     """
-    elastic = -jax.grad(lambda x: elastic_energy(structure, params, x, slack))(q)
-    return elastic + external_generalized_forces(structure, params, q, load_values)
+
+    def potential(q_virtual):
+        energy = elastic_energy(structure, params, q_virtual, slack)
+        if structure.load_names:
+            energy = energy - _virtual_work(structure, params, q_virtual, q, load_values)
+        return energy
+
+    return -jax.grad(potential)(q)

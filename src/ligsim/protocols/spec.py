@@ -26,7 +26,11 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["Limit", "ProtocolSpec", "Setting", "Step"]
+__all__ = ["RESERVED_DIMENSIONS", "Limit", "ProtocolSpec", "Setting", "Step"]
+
+#: Dimension and coordinate names of protocol results, unavailable as condition axes.
+RESERVED_DIMENSIONS = frozenset({"frame", "step", "increment", "coordinate", "element",
+                                 "channel", "load", "prescribed", "actuator"})
 
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 
@@ -78,6 +82,14 @@ class ProtocolSpec(_Strict):
     #: ``{ConstantForce element: prescribed coordinate}`` whose tension holds that coordinate.
     actuators: dict[str, str] = {}
     metadata: dict = {}
+
+    @model_validator(mode="after")
+    def _axis_names_are_free(self) -> ProtocolSpec:
+        taken = sorted(set(self.conditions) & RESERVED_DIMENSIONS)
+        if taken:
+            raise ValueError(f"condition axis names must not be one of the result dimensions "
+                             f"{sorted(RESERVED_DIMENSIONS)}; got {taken[0]!r}")
+        return self
 
     @model_validator(mode="after")
     def _unique_step_names(self) -> ProtocolSpec:

@@ -97,8 +97,7 @@ def newton_solve(
     scaled = lambda x: residual(x) / tolerance  # noqa: E731
     alphas = 0.5 ** jnp.arange(options.line_search)
 
-    def merit(x):
-        r = scaled(x)
+    def merit(r):
         return jnp.where(jnp.all(jnp.isfinite(r)), 0.5 * jnp.sum(r**2), jnp.inf)
 
     def done(r):
@@ -116,14 +115,15 @@ def newton_solve(
         # Clip so no coordinate moves more than its step limit.
         d = d * jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(d), 1e-300)))
         trials = x[None, :] + alphas[:, None] * d[None, :]
-        merits = jax.vmap(merit)(trials)
+        trial_residuals = jax.vmap(scaled)(trials)
+        merits = jax.vmap(merit)(trial_residuals)
         current = 0.5 * jnp.sum(r**2)
         # Armijo-like test: accept the longest step that lowers the merit.
         ok = merits < current * (1.0 - 1e-4 * alphas)
         first = jnp.argmax(ok)
         accepted = jnp.any(ok)
         x_new = jnp.where(accepted, trials[first], x)
-        r_new = jnp.where(accepted, scaled(x_new), r)
+        r_new = jnp.where(accepted, trial_residuals[first], r)
         damping = jnp.where(accepted & (first == 0), damping * 0.1, damping * 10.0)
         damping = jnp.clip(damping, 1e-14, 1e10)
         status = jnp.where(
@@ -137,7 +137,7 @@ def newton_solve(
     r0 = scaled(x0)
     status0 = jnp.where(done(r0), int(Status.CONVERGED),
                         jnp.where(jnp.all(jnp.isfinite(r0)), -1, int(Status.NOT_FINITE)))
-    init = (x0, r0, jnp.asarray(1e-6), jnp.asarray(0), status0)
+    init = (x0, r0, jnp.asarray(1e-10), jnp.asarray(0), status0)
     x, r, _, it, status = jax.lax.while_loop(cond, body, init)
     status = jnp.where(status < 0, int(Status.MAX_ITERATIONS), status)
     # Floats, not ints: custom_root's tangent rule needs differentiable-typed aux outputs.

@@ -144,7 +144,12 @@ def torque_dataset(
     dp, ie, aa = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float))
                                        for a in (dp_deg, ie_deg, aa_deg)))
     angles = np.deg2rad(np.stack([dp, ie, aa], axis=-1))
-    out = evaluate_poses(model, _poses(model, angles))
+    n = angles.shape[0]
+    # Pad to a power of two (>= 8) so that few batch shapes are ever compiled.
+    padded = np.zeros((max(8, 1 << (n - 1).bit_length()), 3))
+    padded[:n] = angles
+    out = {k: v[:n] if k != "slack_lengths" else v
+           for k, v in evaluate_poses(model, _poses(model, padded)).items()}
     idx = _dof_index(model)
     kinds = np.asarray(model.structure.element_kinds)
     arms = out["moment_arms"][:, :, idx]
@@ -208,45 +213,58 @@ def _torque_kernel(model: Model):
     to :func:`ligsim.model.forces.generalized_forces` (tested), but gathers elements by law
     instead of scattering, so one call is a few fused XLA kernels.
     """
-    from ligsim.geometry.rotations import axis_angle_matrix
     from ligsim.laws import LINE_LAWS
 
     st, prm = model.structure, model.params
     j = _joint_of(model)
     coords = st.joint_coordinates[j]
     order = [coords.index(i) for i in _dof_index(model)]  # DOFS position -> joint position
-    axes = jnp.asarray(prm["coordinate_axis"][list(coords)])
-    r_p, o_p = jnp.asarray(prm["joint_parent_R"][j]), jnp.asarray(prm["joint_parent_p"][j])
-    r_c, o_c = jnp.asarray(prm["joint_child_R"][j]), jnp.asarray(prm["joint_child_p"][j])
-    starts = np.asarray(st.element_point_start[:-1])
-    pts = np.asarray(prm["point_position"])
-    p_parent, p_child = jnp.asarray(pts[starts]), jnp.asarray(pts[starts + 1])
+    inverse = jnp.asarray(np.argsort(order))
+    order = jnp.asarray(order)
+    axes = np.asarray(prm["coordinate_axis"][list(coords)])
+    r_p, o_p = prm["joint_parent_R"][j], prm["joint_parent_p"][j]
+    r_c, o_c = prm["joint_child_R"][j], prm["joint_child_p"][j]
     params = {k: jnp.asarray(v) for k, v in prm.items()}
     slack = np.asarray(slack_lengths(st, params))
-    groups = []
+    # Elements sorted by law, so each law acts on a contiguous slice.
+    groups, perm = [], []
     for name, law in LINE_LAWS.items():
-        ix = np.array([i for i, n in enumerate(st.element_laws) if n == name], dtype=int)
-        if ix.size:
+        ix = [i for i, n in enumerate(st.element_laws) if n == name]
+        if ix:
             kw = {p[0]: jnp.asarray(prm[f"law_{p[0]}"][ix]) for p in law.parameters}
-            groups.append((law, ix, jnp.asarray(slack[ix]), kw))
+            groups.append((law, slice(len(perm), len(perm) + len(ix)), jnp.asarray(slack[ix]), kw))
+            perm += ix
+    starts = np.asarray(st.element_point_start[:-1])[perm]
+    pts = np.asarray(prm["point_position"])
+    # d = R_p A(θ) R_c^T (p_child - o_c) + o_p - p_parent, all in the parent body's frame.
+    u = jnp.asarray((pts[starts + 1] - o_c) @ r_c)  # child points in the joint frame
+    w = jnp.asarray(o_p - pts[starts])
+    r_p = jnp.asarray(r_p)
+    eye = np.eye(3)
+    skew = jnp.asarray(np.stack([np.cross(eye, a) for a in axes]))  # K_k v = a_k x v
+    outer = jnp.asarray(np.stack([np.outer(a, a) for a in axes]))
 
-    skews = jnp.stack([jnp.cross(jnp.eye(3), a) for a in axes])  # K_k v = a_k x v
+    def mm(x, y):  # small matrix products as fusable multiply-and-sum
+        return jnp.sum(x[..., :, :, None] * y[..., None, :, :], axis=-2)
 
     def kernel(angles):
-        theta = jnp.zeros(3).at[jnp.asarray(order)].set(angles)
-        a = [axis_angle_matrix(axes[k], theta[k]) for k in range(3)]
-        # R and dR/dθ_k = R_p A_1..A_{k-1} K_k A_k..A_3 R_c^T (body-fixed sequence)
-        mats = [a[0] @ a[1] @ a[2], skews[0].T @ a[0] @ a[1] @ a[2],
-                a[0] @ skews[1].T @ a[1] @ a[2], a[0] @ a[1] @ skews[2].T @ a[2]]
-        mats = jnp.einsum("ij,njk,lk->nil", r_p, jnp.stack(mats), r_c)
-        moved = jnp.einsum("nij,ej->nei", mats, p_child) - (mats @ o_c)[:, None, :]
-        d = moved[0] + o_p - p_parent
+        theta = angles[inverse]
+        c, s = jnp.cos(theta)[:, None, None], jnp.sin(theta)[:, None, None]
+        rot = c * jnp.asarray(eye) + s * skew + (1.0 - c) * outer  # Rodrigues, (3, 3, 3)
+        d_rot = mm(skew, rot)  # dA_k/dθ_k
+        a0, a1, a2 = rot
+        a12 = mm(a1, a2)
+        # R and dR/dθ_k (body-fixed sequence), each premultiplied by R_p: (4, 3, 3)
+        mats = jnp.stack([mm(a0, a12), mm(d_rot[0], a12), mm(a0, mm(d_rot[1], a2)),
+                          mm(mm(a0, a1), d_rot[2])])
+        mats = mm(r_p[None], mats)
+        moved = jnp.sum(mats[:, None, :, :] * u[None, :, None, :], axis=-1)  # (4, ne, 3)
+        d = moved[0] + w
         length = jnp.sqrt(jnp.sum(d * d, axis=-1))
-        jac = jnp.einsum("ei,kei->ek", d, moved[1:]) / length[:, None]
-        q = jnp.zeros(3)
-        for law, ix, l0, kw in groups:
-            q = q - law.force(length[ix], l0, **kw) @ jac[ix]
-        return q[jnp.asarray(order)]
+        jac = jnp.sum(d[None] * moved[1:], axis=-1) / length  # (3, ne) dL/dθ_k
+        force = jnp.concatenate([law.force(length[sl], l0, **kw)
+                                 for law, sl, l0, kw in groups])
+        return -jnp.sum(jac * force, axis=-1)[order]
 
     return kernel
 
@@ -360,9 +378,15 @@ def _scale_geometry(data: dict, g: NDArray[np.float64]) -> None:
         mark["position"] = tuple(np.asarray(mark["position"]) * g)
 
 
+@jax.jit(static_argnums=0)
+def _lengths_at_values(structure, params):
+    return element_lengths(structure, params, params["coordinate_value"])
+
+
 def _reference_lengths(model: Model) -> NDArray[np.float64]:
+    """Element lengths (m) at every coordinate's ``value`` (the neutral pose)."""
     params = {k: jnp.asarray(v) for k, v in model.params.items()}
-    return np.asarray(element_lengths(model.structure, params, params["coordinate_value"]))
+    return np.asarray(_lengths_at_values(model.structure, params))
 
 
 def scale_rasmussen(
@@ -581,7 +605,8 @@ def synthetic_curves(
         if not str(row.participant).isdigit():
             continue
         truth = scaled_for(model, row, "S2")
-        factors = rng.lognormal(0.0, math.sqrt(math.log1p(strength_cv**2)), len(truth.spec.elements))
+        sigma = math.sqrt(math.log1p(strength_cv**2))
+        factors = rng.lognormal(0.0, sigma, len(truth.spec.elements))
         changes = {}
         for (name, el), k in zip(truth.spec.elements.items(), factors, strict=True):
             key = "max_force" if el.kind == "muscle" else "stiffness"

@@ -1,0 +1,61 @@
+"""``ligsim reproduce STUDY --out DIR``: rerun a reference study end to end.
+
+``STUDIES`` maps a study name to ``callable(out_dir: Path, quiet: bool) -> dict`` (the
+summary). Each writes ``summary.json``, ``tables/``, ``figures/`` and ``report.md`` into
+``out_dir``. Other studies register by adding an entry (``register_study``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+__all__ = ["STUDIES", "register", "register_study"]
+
+Study = Callable[[Path, bool], dict[str, Any]]
+
+
+def _ankle_torque(out_dir: Path, quiet: bool) -> dict[str, Any]:
+    """Seed 002: robot-driven 3-DOF ankle (issue 3)."""
+    from ligsim.plot.ankle_torque import make_figures
+    from ligsim.report.ankle_torque import write_outputs
+    from ligsim.studies.ankle_torque import run_study
+
+    result = run_study()
+    summary = write_outputs(result, out_dir)
+    make_figures(result, out_dir / "figures")
+    if not quiet:
+        print(f"ankle-torque: wrote {out_dir}/summary.json, tables/, figures/, report.md")
+    return summary
+
+
+#: Study name -> callable(out_dir, quiet) -> summary dict.
+STUDIES: dict[str, Study] = {"ankle-torque": _ankle_torque}
+
+
+def register_study(name: str, study: Study) -> None:
+    """Add ``study`` under ``name`` (replaces an existing entry of that name)."""
+    STUDIES[name] = study
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``reproduce`` command."""
+    p = sub.add_parser("reproduce", help="rerun a reference study: tables, figures, report")
+    p.add_argument("study", help="study name: " + ", ".join(sorted(STUDIES)))
+    p.add_argument("--out", required=True, type=Path, help="output directory")
+    p.add_argument("--quiet", action="store_true", help="print nothing on success")
+    p.set_defaults(handler=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Handler of ``ligsim reproduce``."""
+    if args.study not in STUDIES:
+        print(f"ligsim reproduce: error: study: must be one of {', '.join(sorted(STUDIES))}; "
+              f"got {args.study!r}", file=sys.stderr)
+        return 2
+    args.out.mkdir(parents=True, exist_ok=True)
+    STUDIES[args.study](args.out, args.quiet)
+    return 0

@@ -1,0 +1,122 @@
+"""Figures of the seed 002 reproduction (``ligsim reproduce ankle-torque``).
+
+Each function takes the result of :func:`ligsim.studies.ankle_torque.run_study` and writes one
+PNG with the Agg backend (matplotlib imported lazily); nothing is shown.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+__all__ = ["make_figures"]
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _dp_with_elements(result: dict[str, Any], path: Path) -> None:
+    """Seed Figs. 3-5: DP torque, muscles vs ligaments, and each element's contribution."""
+    plt = _pyplot()
+    ds = result["sweeps"]["dp"]
+    x = ds.dp_deg.values
+    fig, (ax0, ax1) = plt.subplots(1, 2, figsize=(12, 4.5))
+    for var, label, style in (("torque", "total", "k-"), ("torque_muscles", "muscles", "C0--"),
+                              ("torque_ligaments", "ligaments", "C3:")):
+        ax0.plot(x, ds[var].sel(dof="dp"), style, label=label)
+    ax0.set(xlabel="DP angle (deg, dorsiflexion +)", ylabel="passive DP torque Q (N·m)",
+            title="Passive DP torque (IE = AA = 0)")
+    ax0.legend()
+    contrib = ds.element_torque.sel(dof="dp")
+    for name in ds.element.values:
+        series = contrib.sel(element=name)
+        if abs(series).max() > 0.05:
+            kind = str(ds.kind.sel(element=name).values)
+            ax1.plot(x, series, "-" if kind == "muscle" else "--", label=name)
+    ax1.set(xlabel="DP angle (deg)", ylabel="element torque about DP (N·m)",
+            title="Per-element contributions (solid: muscles, dashed: ligaments)")
+    ax1.legend(fontsize=7, ncol=2)
+    for ax in (ax0, ax1):
+        ax.axhline(0.0, color="0.7", lw=0.8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _ie_aa(result: dict[str, Any], path: Path) -> None:
+    """Seed Fig. 6: passive torque in IE and AA."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(2, 1, figsize=(6.5, 7))
+    for ax, dof, label in zip(axes, ("ie", "aa"), ("IE angle (deg, inversion +)",
+                                                   "AA angle (deg, abduction +)"), strict=True):
+        ds = result["sweeps"][dof]
+        x = ds[f"{dof}_deg"].values
+        for var, name, style in (("torque", "total", "k-"), ("torque_muscles", "muscles", "C0--"),
+                                 ("torque_ligaments", "ligaments", "C3:")):
+            ax.plot(x, ds[var].sel(dof=dof), style, label=name)
+        ax.axhline(0.0, color="0.7", lw=0.8)
+        ax.set(xlabel=label, ylabel=f"passive {dof.upper()} torque Q (N·m)")
+        ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def _participants(result: dict[str, Any], path: Path) -> None:
+    """Seed Fig. 9 layout: per-participant curves with no scaling, S1 and S2 (SYNTHETIC)."""
+    plt = _pyplot()
+    curves = result["tables"]["curves"]
+    groups = list(curves.groupby("participant", sort=False))
+    ncol = 3
+    nrow = -(-len(groups) // ncol)
+    fig, axes = plt.subplots(nrow, ncol, figsize=(12, 3.2 * nrow), squeeze=False)
+    for ax, (pid, g) in zip(axes.flat, groups, strict=False):
+        ax.plot(g.dp_deg, g.torque_Nm, "k.", ms=4, label="SYNTHETIC data")
+        for s, style in (("NS", "C7-"), ("S1", "C0-"), ("S2", "C3--")):
+            ax.plot(g.dp_deg, g[f"model_{s}_Nm"], style, label=f"model {s}")
+        ax.set_title(f"participant {pid}", fontsize=9)
+        ax.set(xlabel="DP (deg)", ylabel="torque (N·m)")
+    for ax in list(axes.flat)[len(groups):]:
+        ax.set_visible(False)
+    axes.flat[0].legend(fontsize=7)
+    fig.suptitle("Per-participant DP torque - data are SYNTHETIC (no participant data public)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+
+
+def _ligament_lengths(result: dict[str, Any], path: Path) -> None:
+    """Seed Fig. 2: model neutral ligament lengths against the published meta-analysis."""
+    plt = _pyplot()
+    t3 = result["tables"]["table3"]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    x = range(len(t3))
+    ax.bar([i - 0.2 for i in x], t3.model_mm, 0.4, label="ligsim base model")
+    ax.bar([i + 0.2 for i in x], t3.published_mean_mm, 0.4, yerr=t3.published_sd_mm,
+           capsize=3, label="published (Table III, meta-analysis)")
+    ax.set_xticks(list(x), t3.ligament)
+    ax.set(ylabel="neutral length (mm)")
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def make_figures(result: dict[str, Any], out_dir: str | Path) -> list[Path]:
+    """Write every figure of the study into ``out_dir``; return their paths."""
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    jobs = {"torque_dp_elements.png": _dp_with_elements, "torque_ie_aa.png": _ie_aa,
+            "participants_synthetic.png": _participants,
+            "ligament_neutral_lengths.png": _ligament_lengths}
+    paths = []
+    for name, draw in jobs.items():
+        draw(result, out / name)
+        paths.append(out / name)
+    return paths
