@@ -105,14 +105,14 @@ def test_protocol_names_are_checked(hinge):
     with pytest.raises(ligsim.ProtocolError, match=re.escape(message)):
         run_protocol(hinge, protocol)
     limited = {"name": "bad", "steps": [{"name": "s", "limit": {"channel": "phi", "max": 1}}]}
-    with pytest.raises(ligsim.ProtocolError, match="limit.channel: must name a coordinate"):
+    with pytest.raises(ligsim.ProtocolError, match=r"limit\.channel: must name a coordinate"):
         run_protocol(hinge, limited)
 
 
 def test_unconverged_increment_raises_or_is_flagged():
     loose = ligsim.Model.from_spec(_hinge(k_spring=0.0))  # nothing restrains the hinge
     protocol = {"name": "p", "steps": [{"name": "push", "loads": {"torque": 1.0}}]}
-    with pytest.raises(ligsim.ConvergenceError, match="step 'push', increment 1"):
+    with pytest.raises(ligsim.ConvergenceError, match=re.escape("step 'push', increment 1")):
         run_protocol(loose, protocol)
     ds = run_protocol(loose, protocol, on_fail="flag")
     assert (ds["status"] != 0).all()
