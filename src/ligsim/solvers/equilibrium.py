@@ -61,6 +61,14 @@ class SolverOptions:
     actuators: tuple[tuple[int, int], ...] = ()
 
 
+# Jitted once per structure: inside vmap, grad and the Newton loop the solver calls these
+# many times, and tracing a jitted call reuses its jaxpr instead of re-tracing the Python.
+_generalized_forces = jax.jit(generalized_forces, static_argnums=0)
+_lengths = jax.jit(element_lengths, static_argnums=0)
+_forces = jax.jit(element_forces, static_argnums=0)
+_measures = jax.jit(measures, static_argnums=0)
+
+
 def _jnp_params(params: Mapping[str, Array]) -> dict[str, Array]:
     return {k: jnp.asarray(v) for k, v in params.items()}
 
@@ -85,7 +93,7 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0):
 
     def residual(x):
         q, p = state_of(x)
-        return generalized_forces(structure, p, q, load_values, slack)[equations]
+        return _generalized_forces(structure, p, q, load_values, slack)[equations]
 
     rotation = jnp.asarray([structure.coordinate_types[i] == "rotation" for i in balanced])
     tol = jnp.where(rotation, options.tol_moment, options.tol_force)
@@ -101,15 +109,15 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0):
         info = {"status": jnp.asarray(0.0), "iterations": jnp.asarray(0.0),
                 "residual": jnp.zeros(0)}
     q, params = state_of(x)
-    lengths = element_lengths(structure, params, q)
-    total = generalized_forces(structure, params, q, load_values, slack)
+    lengths = _lengths(structure, params, q)
+    total = _generalized_forces(structure, params, q, load_values, slack)
     return {
         "q": q,
         "lengths": lengths,
-        "forces": element_forces(structure, params, lengths, slack),
+        "forces": _forces(structure, params, lengths, slack),
         "actuator_forces": x[n_free:],
         "reactions": -total[jnp.asarray(structure.prescribed, int)],
-        "measures": measures(structure, params, q),
+        "measures": _measures(structure, params, q),
         **info,
     }
 
