@@ -58,6 +58,9 @@ def _rule(error: dict) -> str:
         return f"unknown law; expected one of {', '.join(LINE_LAWS)}"
     if kind == "union_tag_not_found":
         return f"needs a 'type' naming a law: {', '.join(LINE_LAWS)}"
+    if kind in ("too_short", "too_long"):
+        bound = ctx.get("min_length" if kind == "too_short" else "max_length")
+        return f"must have at {'least' if kind == 'too_short' else 'most'} {bound} items"
     if kind == "value_error":
         return str(ctx.get("error", error["msg"]))
     return _RULES.get(kind, error["msg"][0].lower() + error["msg"][1:])
@@ -70,6 +73,8 @@ def pydantic_problems(exc: ValidationError) -> list[Problem]:
         # Discriminated unions put the law's name in the location: drop it.
         loc = [str(p) for p in error["loc"] if not (isinstance(p, str) and p in _LAW_TAGS)]
         got = _MISSING if error["type"] == "missing" else error.get("input")
+        if error["type"] == "union_tag_invalid":
+            got = error.get("ctx", {}).get("tag", got)
         problems.append((".".join(loc) or "(document)", _rule(error), got))
     return problems
 
