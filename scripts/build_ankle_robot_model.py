@@ -290,6 +290,9 @@ def _metadata(meta_el: dict, frame_source: str) -> dict:
             "Gastrocnemii: femoral origins expressed in tibia_r at 90 deg knee flexion (seated "
             "protocol of seed II.C; README 2.1)",
             "Navicular rigid with talus and calcaneus (TiNL inserts on the foot body)",
+            "Coordinate ranges DP -60..50 deg, IE and AA -45..45 deg: chosen to cover the "
+            "measured DP range of motion of seed 002 (-50 deg plantarflexion to 40 deg "
+            "dorsiflexion, Discussion); the torque CLI rejects angles outside them",
         ],
         "elements": meta_el,
     }

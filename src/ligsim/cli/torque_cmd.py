@@ -134,8 +134,21 @@ def _stream(src: TextIO, dst: TextIO, model) -> int:
     return 1 if rows.errors else 0
 
 
+def _synchronous_cpu() -> None:
+    """Run XLA on the calling thread (synchronous CPU dispatch).
+
+    In a one-pose-at-a-time loop on CPU this cuts the latency several-fold (no hand-off to a
+    worker thread). Effective only before the first JAX computation of the process, which
+    is why the command does it first.
+    """
+    import jax
+
+    jax.config.update("jax_cpu_enable_async_dispatch", False)
+
+
 def run(args: argparse.Namespace) -> int:
     """Handler of ``ligsim torque``."""
+    _synchronous_cpu()
     model = _model(args)
     src = sys.stdin if args.input == "-" else open(args.input, newline="")
     dst = sys.stdout if args.output == "-" else open(args.output, "w", newline="")

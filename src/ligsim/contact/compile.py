@@ -21,6 +21,19 @@ A pair reads (file units)::
 ``surface_a`` may also carry ``sample_spacing`` (length; pressure method) and ``blend``
 (length; smooth clip width of point-method spheres clipped by planes). The exponent is
 static (fixed at compile time); the stiffness and all geometry are differentiable.
+
+Knee recipes for the point method (each tested in ``tests/test_contact.py``):
+
+- insert: ``intersection`` of the top plane (normal up) and one inverted sphere per dish;
+- condyle: a sphere, or a J-curve as the ``union`` of a distal and a posterior sphere, each
+  ``intersection``-clipped by the plane through the distal centre and the tangency line;
+- trochlear groove: an inverted torus about the flexion axis (``major_radius`` = sagittal
+  radius of the groove floor + coronal radius, ``minor_radius`` = coronal radius), with
+  the patellar dome as a sphere on the patella (body A);
+- post–cam: spheres on the post (body A, tibia) against a capped cylinder cam (body B).
+
+A body A sphere sees only the pair's surface B, so give each condyle its own pair or make
+B the whole insert (an inverted dish sphere alone is solid everywhere outside its cavity).
 """
 
 from __future__ import annotations

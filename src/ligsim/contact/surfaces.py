@@ -9,7 +9,8 @@ A surface is a document mapping (body-frame lengths in the model's length unit):
     {type: box,      center: [..], half_extents: [hx, hy, hz]}   # axis-aligned in the body frame
     {type: union,        parts: [surface, ...]}                  # min of the parts
     {type: intersection, parts: [surface, ...]}                  # max of the parts
-    {type: mesh, file: part.stl, spacing: 0.5, padding: 3, scale: 1}   # needs ligsim[mesh]
+    {type: mesh, file: part.stl, spacing: 0.5, padding: 3, scale: 1,   # needs ligsim[mesh]
+     interpolation: linear}                                        # or cubic (C1)
 
 Any surface may add ``invert: true``: the solid becomes the complement (a sphere becomes a
 spherical dish or cavity). The signed distance ``sdf(x)`` (m) is negative inside the solid,
@@ -22,8 +23,10 @@ area-weighted points on it (numpy, at compile time).
 
 Meshes are read with trimesh (lazily imported), their exact signed distance precomputed on
 a regular grid (closest triangle among the nearest candidates, sign by angle-weighted
-pseudonormals) and evaluated by trilinear interpolation: the field is continuous with a
-piecewise-smooth gradient, accurate to O(spacing²) where the surface is smooth.
+pseudonormals) and evaluated by trilinear interpolation (``interpolation: linear``, the
+default: continuous, gradient piecewise smooth, exact on planar faces, error O(spacing²))
+or by tricubic Catmull-Rom interpolation (``cubic``: a continuous gradient, so a smooth
+tangent stiffness for Newton, at 8x the cost per point).
 """
 
 from __future__ import annotations
@@ -58,7 +61,8 @@ _FIELDS = {
     "cylinder": {"center": "point", "axis": "direction", "radius": "length"},
     "box": {"center": "point", "half_extents": "extent"},
 }
-_OPTIONAL = {"cylinder": {"half_length"}, "mesh": {"spacing", "padding", "scale", "candidates"}}
+_OPTIONAL = {"cylinder": {"half_length"},
+             "mesh": {"spacing", "padding", "scale", "candidates", "interpolation"}}
 
 
 # ---------------------------------------------------------------- evaluation (pure jnp) --
@@ -107,20 +111,41 @@ def _box(p: dict, k: str, x: Array) -> Array:
     return _norm(jnp.maximum(q, 0.0)) + jnp.minimum(jnp.max(q, axis=-1), 0.0)
 
 
-def _mesh(p: dict, k: str, x: Array) -> Array:
-    """Trilinear interpolation of the grid; outside it, add the distance to the grid box."""
+def _catmull_rom(f: Array) -> tuple[Array, Array, Array, Array]:
+    """Cubic-convolution weights (Keys 1981, a = -1/2) of nodes -1, 0, 1, 2 at fraction f."""
+    f2, f3 = f * f, f * f * f
+    return ((-f3 + 2 * f2 - f) / 2, (3 * f3 - 5 * f2 + 2) / 2, (-3 * f3 + 4 * f2 + f) / 2,
+            (f3 - f2) / 2)
+
+
+def _mesh(p: dict, k: str, x: Array, cubic: bool = False) -> Array:
+    """Trilinear (C0) or tricubic Catmull-Rom (C1) interpolation of the grid.
+
+    Outside the grid, the distance to the grid's box is added.
+    """
     grid, origin, h = p[f"{k}.grid"], p[f"{k}.origin"], p[f"{k}.spacing"]
     n = jnp.asarray(grid.shape)
     u = (x - origin) / h
     uc = jnp.clip(u, 0.0, n - 1.0)
     i0 = jnp.clip(jnp.floor(uc), 0, n - 2).astype(int)
     f = uc - i0
+    if cubic:
+        w = [jnp.stack(_catmull_rom(f[..., a]), axis=-1) for a in range(3)]  # (..., 4) each
+        value = 0.0
+        for a in range(4):
+            ia = jnp.clip(i0[..., 0] + a - 1, 0, n[0] - 1)
+            for b in range(4):
+                ib = jnp.clip(i0[..., 1] + b - 1, 0, n[1] - 1)
+                for c in range(4):
+                    ic = jnp.clip(i0[..., 2] + c - 1, 0, n[2] - 1)
+                    value = value + w[0][..., a] * w[1][..., b] * w[2][..., c] * grid[ia, ib, ic]
+        return value + _norm(u - uc) * h
     value = 0.0
     for corner in range(8):
         bits = jnp.asarray([(corner >> a) & 1 for a in range(3)])
         idx = i0 + bits
-        w = jnp.prod(jnp.where(bits == 1, f, 1.0 - f), axis=-1)
-        value = value + w * grid[idx[..., 0], idx[..., 1], idx[..., 2]]
+        wt = jnp.prod(jnp.where(bits == 1, f, 1.0 - f), axis=-1)
+        value = value + wt * grid[idx[..., 0], idx[..., 1], idx[..., 2]]
     return value + _norm(u - uc) * h
 
 
@@ -139,6 +164,8 @@ def signed_distance(node: Node, params: dict[str, Array], x: Array) -> Array:
     if kind in _COMPOSITES:
         parts = jnp.stack([signed_distance(c, params, x) for c in children], axis=0)
         d = jnp.min(parts, axis=0) if kind == "union" else jnp.max(parts, axis=0)
+    elif kind == "mesh_cubic":
+        d = _mesh(params, key, x, cubic=True)
     else:
         d = _EVAL[kind](params, key, x)
     return -d if invert else d
@@ -269,10 +296,15 @@ def _compile_mesh(d: dict, key: str, length_scale: float, base_dir: str | None, 
     padding = _scalar(d["padding"], source, f"{path}.padding") * length_scale \
         if "padding" in d else 3.0 * spacing
     candidates = int(d.get("candidates", 24))
-    grid, origin = mesh_signed_distance_grid(vertices, faces, spacing=spacing, padding=padding,
-                                             candidates=candidates)
+    grid, origin = (a.copy() for a in _grid_cached(
+        os.path.abspath(file), os.path.getmtime(file), scale, spacing, padding, candidates))
+    interpolation = d.get("interpolation", "linear")
+    if interpolation not in ("linear", "cubic"):
+        raise _fail(source, f"{path}.interpolation", "must be one of linear, cubic",
+                    interpolation)
     params = {f"{key}.grid": grid, f"{key}.origin": origin, f"{key}.spacing": np.asarray(spacing)}
-    return ("mesh", key, invert, ()), params, {key: (vertices, faces)}
+    kind = "mesh" if interpolation == "linear" else "mesh_cubic"
+    return (kind, key, invert, ()), params, {key: (vertices, faces)}
 
 
 # ------------------------------------------------------------------------------ meshes --
@@ -299,6 +331,17 @@ def read_mesh(file: str, *, scale: float = 1.0, source: str = "<model>",
     if len(faces) == 0:
         raise _fail(source, path, "mesh has no triangles", file)
     return vertices * scale, faces
+
+
+@functools.lru_cache(maxsize=16)
+def _grid_cached(file: str, mtime: float, scale: float, spacing: float, padding: float,
+                 candidates: int) -> tuple[np.ndarray, np.ndarray]:
+    """The grid of one mesh file, computed once per process and set of options."""
+    vertices, faces = _read_cached(file, mtime)
+    grid, origin = mesh_signed_distance_grid(vertices * scale, faces, spacing=spacing,
+                                             padding=padding, candidates=candidates)
+    grid.setflags(write=False)
+    return grid, origin
 
 
 def _closest_on_triangles(x: np.ndarray, a: np.ndarray, b: np.ndarray,
@@ -453,7 +496,7 @@ def _sample_primitive(kind: str, p: dict, key: str, spacing: float, aux: dict):
         z = -half + (np.arange(n) + 0.5) * 2 * half / n
         return _revolved(g("center"), g("axis"), spacing, np.full(n, float(g("radius"))), z,
                          np.full(n, 2 * half / n))
-    if kind == "mesh":
+    if kind in ("mesh", "mesh_cubic"):
         vertices, faces = aux[key]
         tri = vertices[faces]
         area = 0.5 * np.linalg.norm(np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0]), 1)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 from typing import Any
 
 import numpy as np
@@ -266,6 +267,21 @@ def _arr(values: list, empty_shape: tuple[int, ...]) -> np.ndarray:
     return np.asarray(values, dtype=np.float64)
 
 
+def _contacts(b: _Builder, spec: ModelSpec, source: str) -> None:
+    """Contact pairs: static structure, SI parameters and their dotted paths."""
+    if not spec.contacts:
+        return
+    from ligsim.contact import compile_contacts, contact_parameter_locations
+
+    base_dir = os.path.dirname(os.path.abspath(source)) if os.path.isfile(source) else None
+    static, params = compile_contacts(spec, b.body_index, b.s.length, base_dir=base_dir,
+                                      source=source)
+    b.struct["contacts"] = static
+    b.params.update(params)
+    for path, loc in contact_parameter_locations(spec, b.s.length, b.s.names["length"]).items():
+        b.paths[path] = ParameterLocation(*loc)
+
+
 def compile_spec(spec: ModelSpec, *, source: str = "<model>") -> Model:
     """Compile a validated document into a :class:`Model`.
 
@@ -285,6 +301,7 @@ def compile_spec(spec: ModelSpec, *, source: str = "<model>") -> Model:
     measure_structure, measure_params = compile_measures(spec, b.body_index)
     b.struct.update(measure_structure)
     b.params.update(measure_params)
+    _contacts(b, spec, source)
     structure = Structure(body_names=tuple(b.bodies), **b.struct)
     return Model(spec=spec, structure=structure, params=b.params, parameters=b.paths,
                  source=source)

@@ -15,7 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from ligsim.model.forces import element_forces, generalized_forces
+from ligsim.model.forces import element_forces, generalized_forces_from_arms
 from ligsim.model.kinematics import element_lengths, measures, moment_arms, slack_lengths
 from ligsim.model.model import Model, Structure
 
@@ -43,7 +43,8 @@ def pose_outputs(structure: Structure, params: Mapping[str, Array], slack: Array
         "forces": forces,
         "moment_arms": arms,
         "element_generalized_forces": forces[:, None] * arms,
-        "generalized_forces": generalized_forces(structure, params, q, load_values, slack),
+        "generalized_forces": generalized_forces_from_arms(structure, params, q, load_values,
+                                                           forces, arms),
         "measures": measures(structure, params, q),
     }
 

@@ -13,6 +13,7 @@ from typing import Any
 import jax
 import jax.numpy as jnp
 
+from ligsim.contact import contact_energy
 from ligsim.geometry.rotations import cardan_angles
 from ligsim.laws import LINE_LAWS
 from ligsim.laws.bushing import linear_bushing
@@ -26,6 +27,7 @@ __all__ = [
     "element_forces",
     "external_generalized_forces",
     "generalized_forces",
+    "generalized_forces_from_arms",
 ]
 
 Array = Any
@@ -84,10 +86,13 @@ def _coordinate_energy(structure: Structure, params: Params, q: Array) -> Array:
 
 
 def elastic_energy(structure: Structure, params: Params, q: Array, slack: Array) -> Array:
-    """Total elastic energy (J) of line elements, bushings and coordinate springs."""
+    """Total elastic energy (J) of line elements, bushings, contacts and coordinate springs."""
     lengths = element_lengths(structure, params, q)
     energy = jnp.sum(element_energies(structure, params, lengths, slack))
-    energy = energy + _bushing_energy(structure, params, body_poses(structure, params, q))
+    poses = body_poses(structure, params, q)
+    energy = energy + _bushing_energy(structure, params, poses)
+    if structure.contacts:
+        energy = energy + contact_energy(structure.contacts, params, *poses)
     return energy + _coordinate_energy(structure, params, q)
 
 
@@ -149,3 +154,28 @@ def generalized_forces(
         return energy
 
     return -jax.grad(potential)(q)
+
+
+def generalized_forces_from_arms(
+    structure: Structure, params: Params, q: Array, load_values: Array, forces: Array,
+    arms: Array,
+) -> Array:
+    """:func:`generalized_forces`, with line elements entering as ``Σ f_e r_e``.
+
+    The same quantity, cheaper in batched evaluation where tensions ``forces``
+    (n_elements,) and moment arms ``arms`` (n_elements, n_coords) are computed anyway.
+    Bushings and loads, when the model has any, still go through autodiff.
+    """
+    total = forces @ arms if structure.element_names else jnp.zeros_like(q)
+    has = jnp.asarray([s != "none" for s in structure.coordinate_stiffness], dtype=float)
+    if structure.coordinate_names:
+        spring, _ = quadratic_coordinate_stiffness(
+            q, params["coordinate_neutral"], params["coordinate_stiffness"],
+            params["coordinate_quadratic"])
+        total = total + has * spring
+    if structure.bushing_names:
+        energy = lambda x: _bushing_energy(structure, params, body_poses(structure, params, x))  # noqa: E731
+        total = total - jax.grad(energy)(q)
+    if structure.load_names:
+        total = total + external_generalized_forces(structure, params, q, load_values)
+    return total

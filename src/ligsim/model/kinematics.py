@@ -10,6 +10,7 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ligsim.geometry.rotations import axis_angle_matrix
 from ligsim.model.model import Structure
@@ -22,11 +23,37 @@ __all__ = [
     "measures",
     "moment_arms",
     "path_points",
+    "point_jacobians",
     "slack_lengths",
 ]
 
 Array = Any
 Params = dict[str, Array]
+
+
+def _forward(structure: Structure, params: Params, q: Array):
+    """Body poses, plus each coordinate's axis and a point on it, in ground."""
+    n = len(structure.body_names)
+    rot = [jnp.eye(3)] * n
+    org = [jnp.zeros(3)] * n
+    axes_g = [jnp.zeros(3)] * len(structure.coordinate_names)
+    points_g = [jnp.zeros(3)] * len(structure.coordinate_names)
+    axes = params["coordinate_axis"]
+    for j, coords in enumerate(structure.joint_coordinates):
+        parent, child = structure.joint_parent[j], structure.joint_child[j]
+        r = rot[parent] @ params["joint_parent_R"][j]
+        p = org[parent] + rot[parent] @ params["joint_parent_p"][j]
+        for c in coords:
+            if structure.coordinate_types[c] == "translation":
+                axes_g[c] = r @ axes[c]
+                p = p + q[c] * axes_g[c]
+        for c in coords:
+            if structure.coordinate_types[c] == "rotation":
+                axes_g[c], points_g[c] = r @ axes[c], p
+                r = r @ axis_angle_matrix(axes[c], q[c])
+        rot[child] = r @ params["joint_child_R"][j].T
+        org[child] = p - rot[child] @ params["joint_child_p"][j]
+    return jnp.stack(rot), jnp.stack(org), axes_g, points_g
 
 
 def body_poses(structure: Structure, params: Params, q: Array) -> tuple[Array, Array]:
@@ -40,26 +67,48 @@ def body_poses(structure: Structure, params: Params, q: Array) -> tuple[Array, A
     R : array, shape (n_bodies, 3, 3)
     p : array, shape (n_bodies, 3), m
     """
-    n = len(structure.body_names)
-    rot = [jnp.eye(3)] * n
-    org = [jnp.zeros(3)] * n
-    for j, coords in enumerate(structure.joint_coordinates):
-        parent, child = structure.joint_parent[j], structure.joint_child[j]
-        r = rot[parent] @ params["joint_parent_R"][j]
-        p = org[parent] + rot[parent] @ params["joint_parent_p"][j]
-        axes = params["coordinate_axis"]
-        shift = sum(
-            (q[c] * axes[c] for c in coords if structure.coordinate_types[c] == "translation"),
-            jnp.zeros(3),
-        )
-        p = p + r @ shift
-        for c in coords:
-            if structure.coordinate_types[c] == "rotation":
-                r = r @ axis_angle_matrix(axes[c], q[c])
-        child_r = params["joint_child_R"][j]
-        rot[child] = r @ child_r.T
-        org[child] = p - rot[child] @ params["joint_child_p"][j]
-    return jnp.stack(rot), jnp.stack(org)
+    rot, org, _, _ = _forward(structure, params, q)
+    return rot, org
+
+
+def _moves(structure: Structure) -> np.ndarray:
+    """Static mask (n_bodies, n_coords): whether coordinate c moves body b."""
+    child_of = dict(zip(structure.joint_child, range(len(structure.joint_names)), strict=True))
+    mask = np.zeros((len(structure.body_names), len(structure.coordinate_names)), bool)
+    for b in range(1, len(structure.body_names)):
+        body = b
+        while body in child_of:
+            j = child_of[body]
+            mask[b, list(structure.joint_coordinates[j])] = True
+            body = structure.joint_parent[j]
+    return mask
+
+
+def point_jacobians(structure: Structure, params: Params, q: Array, bodies: tuple[int, ...],
+                    local: Array) -> tuple[Array, Array]:
+    """Ground positions of body-fixed points and their geometric Jacobians.
+
+    ``dp/dq_c`` is ``axis_c × (p - o_c)`` for a rotation about the axis through ``o_c`` and
+    ``axis_c`` for a translation, where coordinate ``c`` moves the point's body; zero
+    otherwise. Closed form, so cheaper than autodiff in batched evaluation.
+
+    Returns
+    -------
+    points : array, shape (n_points, 3), m
+    jacobian : array, shape (n_points, 3, n_coords)
+    """
+    rot, org, axes_g, points_g = _forward(structure, params, q)
+    pts = _to_ground((rot, org), bodies, local)
+    if not structure.coordinate_names:
+        return pts, jnp.zeros((pts.shape[0], 3, 0))
+    axis = jnp.stack(axes_g)  # (nc, 3)
+    centre = jnp.stack(points_g)
+    is_rot = jnp.asarray([t == "rotation" for t in structure.coordinate_types])
+    arm = pts[:, None, :] - centre[None, :, :]  # (np, nc, 3)
+    turn = jnp.cross(jnp.broadcast_to(axis, arm.shape), arm)
+    cols = jnp.where(is_rot[None, :, None], turn, axis[None, :, :])
+    mask = jnp.asarray(_moves(structure)[np.asarray(bodies, int)])  # (np, nc)
+    return pts, jnp.swapaxes(cols * mask[..., None], 1, 2)
 
 
 def _to_ground(poses: tuple[Array, Array], bodies: tuple[int, ...], local: Array) -> Array:
@@ -120,8 +169,19 @@ def moment_arms(structure: Structure, params: Params, q: Array) -> Array:
 
     In m for rotations (N·m per N of tension) and dimensionless for translations; the sign
     is OpenSim's: a positive moment arm means tension drives the coordinate positive.
+    Computed in closed form from the segments' unit vectors and the points' geometric
+    Jacobians (:func:`point_jacobians`).
     """
-    return -jax.jacfwd(lambda x: element_lengths(structure, params, x))(q)
+    n = len(structure.element_names)
+    if n == 0:
+        return jnp.zeros((0, len(structure.coordinate_names)))
+    pts, jac = point_jacobians(structure, params, q, structure.point_bodies,
+                               params["point_position"])
+    a, b, owner = _segments(structure)
+    d = pts[b] - pts[a]
+    u = d / jnp.linalg.norm(d, axis=-1, keepdims=True)
+    rate = jnp.einsum("si,sic->sc", u, jac[b] - jac[a])  # dL_seg/dq
+    return -jax.ops.segment_sum(rate, owner, num_segments=n)
 
 
 def slack_lengths(structure: Structure, params: Params) -> Array:

@@ -53,6 +53,8 @@ class Structure:
     measure_channels: tuple[str, ...] = ()
     measure_units: tuple[str, ...] = ()
     measure_kinds: tuple[tuple, ...] = ()
+    #: Static description of the contact pairs (see :mod:`ligsim.contact.compile`).
+    contacts: tuple = ()
 
     def indices(self, mode: str) -> tuple[int, ...]:
         """Indices of the coordinates in ``mode`` ('free', 'prescribed' or 'locked')."""

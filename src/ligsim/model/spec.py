@@ -210,9 +210,13 @@ class Landmark(_Strict):
 
 
 class ContactPair(_Strict):
-    """Rigid contact between a surface on ``body_a`` and one on ``body_b``.
+    """Rigid contact between a surface on ``body_a`` and one on ``body_b``: ``F = k δ^τ``.
 
-    The interface only: surface kinds are filled in by the contact module.
+    Surfaces are dicts compiled by :mod:`ligsim.contact.surfaces` (sphere, plane, torus,
+    cylinder, box, union, intersection, mesh). ``method: point`` (spheres on A against any
+    surface on B, closed form; stiffness in N/length^τ) or ``pressure`` (area-weighted
+    samples of A; stiffness in N/length^(2+τ)). Quasi-static: the damping term of seed 001
+    acts only in dynamics and is dropped.
     """
 
     body_a: str
@@ -220,7 +224,8 @@ class ContactPair(_Strict):
     surface_a: dict[str, Any]
     surface_b: dict[str, Any]
     stiffness: Positive
-    exponent: Positive = 1.0
+    exponent: Annotated[float, Field(ge=1, allow_inf_nan=False)] = 1.0
+    method: Literal["point", "pressure"] = "point"
 
 
 class BodyDirection(_Strict):

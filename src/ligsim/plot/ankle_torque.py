@@ -34,11 +34,13 @@ def _dp_with_elements(result: dict[str, Any], path: Path) -> None:
             title="Passive DP torque (IE = AA = 0)")
     ax0.legend()
     contrib = ds.element_torque.sel(dof="dp")
-    for name in ds.element.values:
+    colors = plt.get_cmap("tab20")
+    for i, name in enumerate(ds.element.values):
         series = contrib.sel(element=name)
         if abs(series).max() > 0.05:
             kind = str(ds.kind.sel(element=name).values)
-            ax1.plot(x, series, "-" if kind == "muscle" else "--", label=name)
+            ax1.plot(x, series, "-" if kind == "muscle" else "--", color=colors(i % 20),
+                     label=name)
     ax1.set(xlabel="DP angle (deg)", ylabel="element torque about DP (N·m)",
             title="Per-element contributions (solid: muscles, dashed: ligaments)")
     ax1.legend(fontsize=7, ncol=2)

@@ -96,7 +96,11 @@ def report_text(result: dict[str, Any]) -> str:
         "(Thelen 2003), the axis mapping, the women's fat-regression coefficient (see below). "
         "**SYNTHETIC**: every torque curve of Table IV / Fig. 9 here; no participant data are "
         "public, so the Table IV numbers below test the pipeline, not the paper's claim.",
-        f"**Torque sign.** {s['torque_sign']}. Base-model DP torque (N·m) at DP angle: {torque}.",
+        f"**Torque sign.** {s['torque_sign']}. Base-model DP torque (N·m) at DP angle: {torque}."
+        " In plantarflexion the extensors (EXTDIG, EXTHAL, TIBANT) and the TiNL dominate: the "
+        "Thelen law is normalised to the short ankle-spanning segment of each muscle (README "
+        "2.4), so small elongations are large strains. The paper's torque curves are not "
+        "available to compare with.",
         "## Table II: scaling factors (published vs ligsim)",
         "Women's fat regression uses c2 = 0.000156 (our copy prints 0.000159, with which "
         "participants 8 and 9 miss S2 by 0.01).",
@@ -110,7 +114,8 @@ def report_text(result: dict[str, Any]) -> str:
         "## Table IV layout: MAD / RMSD / NRMSD per participant (SYNTHETIC data)",
         "ligsim's values are computed against the SYNTHETIC curves of "
         "`studies/data/ankle_torque_synthetic.csv`; the paper's column is what the paper "
-        "reports against its (unpublished) measurements. They are not comparable.",
+        "reports against its (unpublished) measurements. They are not comparable; the "
+        "synthetic truth is S2-scaled, so S2 fits best by construction.",
         _table4_md(t["table4"]),
         "## Figures",
         "- `figures/torque_dp_elements.png`: DP torque, muscles vs ligaments, per element "

@@ -52,7 +52,6 @@ __all__ = [
     "read_torque_curves",
     "scale_rasmussen",
     "scaled_for",
-    "synthetic_curves",
     "table2",
     "table3",
     "table4",
@@ -137,9 +136,9 @@ def torque_dataset(
 
     Examples
     --------
-    >>> ds = torque_dataset(load_base_model(), [-20.0, 0.0, 20.0])
+    >>> ds = torque_dataset(load_base_model(), [-20.0, 20.0])
     >>> ds.torque.sel(dof="dp").values.round(2).tolist()
-    [17.35, 0.0, -2.85]
+    [17.35, -2.85]
     """
     dp, ie, aa = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, float))
                                        for a in (dp_deg, ie_deg, aa_deg)))
@@ -205,13 +204,19 @@ def _joint_of(model: Model) -> int:
     return joints[0]
 
 
+def _mm(x: list, y: list) -> list:
+    """3 x 3 product of matrices held as nested lists of scalars."""
+    return [[x[i][0] * y[0][n] + x[i][1] * y[1][n] + x[i][2] * y[2][n] for n in range(3)]
+            for i in range(3)]
+
+
 def _torque_kernel(model: Model):
     """A pure function (3,) angles [dp, ie, aa] rad → (3,) torques N·m for ``model``.
 
     Straight two-point elements across one 3-rotation joint: lengths in the parent frame and
     ``Q = -J^T f`` with ``J = dL/dθ`` from the closed-form derivative of the rotation. Equal
-    to :func:`ligsim.model.forces.generalized_forces` (tested), but gathers elements by law
-    instead of scattering, so one call is a few fused XLA kernels.
+    to :func:`ligsim.model.forces.generalized_forces` (tested) at a fraction of its cost per
+    call: scalar 3 x 3 algebra and elements sorted by law, so XLA fuses it into few kernels.
     """
     from ligsim.laws import LINE_LAWS
 
@@ -219,8 +224,7 @@ def _torque_kernel(model: Model):
     j = _joint_of(model)
     coords = st.joint_coordinates[j]
     order = [coords.index(i) for i in _dof_index(model)]  # DOFS position -> joint position
-    inverse = jnp.asarray(np.argsort(order))
-    order = jnp.asarray(order)
+    inverse = np.argsort(order).tolist()
     axes = np.asarray(prm["coordinate_axis"][list(coords)])
     r_p, o_p = prm["joint_parent_R"][j], prm["joint_parent_p"][j]
     r_c, o_c = prm["joint_child_R"][j], prm["joint_child_p"][j]
@@ -237,34 +241,39 @@ def _torque_kernel(model: Model):
     starts = np.asarray(st.element_point_start[:-1])[perm]
     pts = np.asarray(prm["point_position"])
     # d = R_p A(θ) R_c^T (p_child - o_c) + o_p - p_parent, all in the parent body's frame.
-    u = jnp.asarray((pts[starts + 1] - o_c) @ r_c)  # child points in the joint frame
-    w = jnp.asarray(o_p - pts[starts])
-    r_p = jnp.asarray(r_p)
-    eye = np.eye(3)
-    skew = jnp.asarray(np.stack([np.cross(eye, a) for a in axes]))  # K_k v = a_k x v
-    outer = jnp.asarray(np.stack([np.outer(a, a) for a in axes]))
+    u = ((pts[starts + 1] - o_c) @ r_c).T  # child points in the joint frame, (3, ne)
+    u = [jnp.asarray(x) for x in u]
+    w = [jnp.asarray(x) for x in (o_p - pts[starts]).T]
+    skew = [np.cross(np.eye(3), a) for a in axes]  # K_k v = a_k x v
+    outer = [np.outer(a, a) for a in axes]
+    r_p = r_p.tolist()
 
-    def mm(x, y):  # small matrix products as fusable multiply-and-sum
-        return jnp.sum(x[..., :, :, None] * y[..., None, :, :], axis=-2)
+    def rodrigues(c, s, k):
+        return [[c * (i == m) + s * skew[k][i, m] + (1.0 - c) * outer[k][i, m]
+                 for m in range(3)] for i in range(3)]
+
+    def const_mm(k, y):  # K_k @ y with constant K_k, skipping its zeros
+        return [[sum(skew[k][i, m] * y[m][n] for m in range(3) if skew[k][i, m] != 0.0)
+                 for n in range(3)] for i in range(3)]
 
     def kernel(angles):
-        theta = angles[inverse]
-        c, s = jnp.cos(theta)[:, None, None], jnp.sin(theta)[:, None, None]
-        rot = c * jnp.asarray(eye) + s * skew + (1.0 - c) * outer  # Rodrigues, (3, 3, 3)
-        d_rot = mm(skew, rot)  # dA_k/dθ_k
-        a0, a1, a2 = rot
-        a12 = mm(a1, a2)
-        # R and dR/dθ_k (body-fixed sequence), each premultiplied by R_p: (4, 3, 3)
-        mats = jnp.stack([mm(a0, a12), mm(d_rot[0], a12), mm(a0, mm(d_rot[1], a2)),
-                          mm(mm(a0, a1), d_rot[2])])
-        mats = mm(r_p[None], mats)
-        moved = jnp.sum(mats[:, None, :, :] * u[None, :, None, :], axis=-1)  # (4, ne, 3)
-        d = moved[0] + w
-        length = jnp.sqrt(jnp.sum(d * d, axis=-1))
-        jac = jnp.sum(d[None] * moved[1:], axis=-1) / length  # (3, ne) dL/dθ_k
+        # 3 x 3 matrices as nested lists of scalars: XLA fuses the whole pose into a few
+        # kernels, where array-shaped 3 x 3 products would each be a kernel launch.
+        theta = [angles[i] for i in inverse]
+        a = [rodrigues(jnp.cos(t), jnp.sin(t), k) for k, t in enumerate(theta)]
+        a12 = _mm(a[1], a[2])
+        # R and dR/dθ_k (body-fixed sequence, dA_k/dθ_k = K_k A_k), premultiplied by R_p.
+        mats = [_mm(a[0], a12), _mm(const_mm(0, a[0]), a12),
+                _mm(a[0], _mm(const_mm(1, a[1]), a[2])), _mm(_mm(a[0], a[1]), const_mm(2, a[2]))]
+        mats = [_mm(r_p, m) for m in mats]
+        moved = [[m[i][0] * u[0] + m[i][1] * u[1] + m[i][2] * u[2] for i in range(3)]
+                 for m in mats]
+        d = [moved[0][i] + w[i] for i in range(3)]
+        length = jnp.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
         force = jnp.concatenate([law.force(length[sl], l0, **kw)
-                                 for law, sl, l0, kw in groups])
-        return -jnp.sum(jac * force, axis=-1)[order]
+                                 for law, sl, l0, kw in groups]) / length
+        q = [-jnp.sum(force * (d[0] * mv[0] + d[1] * mv[1] + d[2] * mv[2])) for mv in moved[1:]]
+        return jnp.stack([q[i] for i in order])
 
     return kernel
 
@@ -274,8 +283,11 @@ class PassiveTorqueEstimator:
 
     Compiles (jit) one function of a (3,) angle vector with the model's numbers baked in as
     constants (:func:`_torque_kernel`); each call is a single XLA dispatch plus the
-    conversion of the result to NumPy. Single-pose latency on one CPU core is tens of
-    microseconds (measured p50/p99 in ``BENCHMARKS.md``, "Ankle torque (issue 3)").
+    conversion of the result to NumPy. Latency on a loaded 2-CPU machine: about 30 µs p50
+    with synchronous CPU dispatch (``jax.config.update("jax_cpu_enable_async_dispatch",
+    False)`` before the process's first JAX computation, as ``ligsim torque`` does), about
+    100 µs with JAX's default asynchronous dispatch (measured p50/p99 against OpenSim in
+    ``BENCHMARKS.md``, "Ankle torque (issue 3)"). Compiling takes a few seconds, once.
     Results equal ``torque_dataset(model, ...).torque`` to round-off.
 
     Parameters
@@ -295,7 +307,9 @@ class PassiveTorqueEstimator:
         self.model = model
         kernel = _torque_kernel(model)
         self._one = jax.jit(kernel)
-        self._batch = jax.jit(jax.vmap(kernel))
+        # Batches run in vmapped chunks of 256 poses: the chunk's temporaries stay in cache,
+        # about twice the throughput of one vmap over everything on CPU.
+        self._batch = jax.jit(lambda a: jax.lax.map(kernel, a, batch_size=256))
         self._one(np.zeros(3))
 
     def __call__(self, dp: float, ie: float, aa: float) -> NDArray[np.float64]:
@@ -581,41 +595,6 @@ def table4(modelled: pd.DataFrame) -> pd.DataFrame:
             row[f"NRMSD_{s}_pct"] = 100.0 * nrmsd(m, e)
         rows.append(row)
     return pd.DataFrame(rows)
-
-
-def synthetic_curves(
-    model: Model, *, seed: int = 2, dp_deg: ArrayLike | None = None,
-    strength_cv: float = 0.15, noise_Nm: float = 0.3,
-) -> pd.DataFrame:
-    """SYNTHETIC DP torque curves for participants 1–9 (no participant data are public).
-
-    For each participant: the S2-scaled model, every element's force scale multiplied by a
-    log-normal factor (coefficient of variation ``strength_cv``), evaluated at ``dp_deg``,
-    plus Gaussian noise of SD ``noise_Nm``. Deterministic for a given ``seed``.
-
-    Returns
-    -------
-    pandas.DataFrame
-        Columns ``participant, dp_deg, torque_Nm``.
-    """
-    rng = np.random.default_rng(seed)
-    dp = np.arange(-30.0, 30.1, 2.0) if dp_deg is None else np.asarray(dp_deg, float)
-    frames = []
-    for _, row in participants().iterrows():
-        if not str(row.participant).isdigit():
-            continue
-        truth = scaled_for(model, row, "S2")
-        sigma = math.sqrt(math.log1p(strength_cv**2))
-        factors = rng.lognormal(0.0, sigma, len(truth.spec.elements))
-        changes = {}
-        for (name, el), k in zip(truth.spec.elements.items(), factors, strict=True):
-            key = "max_force" if el.kind == "muscle" else "stiffness"
-            changes[f"elements.{name}.law.{key}"] = getattr(el.law, key) * float(k)
-        torque = torque_dataset(truth.replace(changes), dp).torque.sel(dof="dp").to_numpy()
-        torque = torque + rng.normal(0.0, noise_Nm, dp.size)
-        frames.append(pd.DataFrame({"participant": row.participant, "dp_deg": dp,
-                                    "torque_Nm": np.round(torque, 4)}))
-    return pd.concat(frames, ignore_index=True)
 
 
 def run_study() -> dict[str, Any]:

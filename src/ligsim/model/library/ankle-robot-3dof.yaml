@@ -463,6 +463,9 @@ metadata:
   - 'Gastrocnemii: femoral origins expressed in tibia_r at 90 deg knee flexion (seated protocol of seed
     II.C; README 2.1)'
   - Navicular rigid with talus and calcaneus (TiNL inserts on the foot body)
+  - 'Coordinate ranges DP -60..50 deg, IE and AA -45..45 deg: chosen to cover the measured DP range of
+    motion of seed 002 (-50 deg plantarflexion to 40 deg dorsiflexion, Discussion); the torque CLI rejects
+    angles outside them'
   elements:
     EXTDIG:
       opensim_name: ext_dig_r

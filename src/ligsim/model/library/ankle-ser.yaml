@@ -3,7 +3,7 @@
 name: ankle-ser
 description: 'Seed 000 ankle SER injury model: calcaneus fixed, talus on a subtalar hinge, tibia on a
   talocrural hinge, fibula on the tibia, FDK linear stiffness in the other DOFs, 13 Blankevoort ligaments,
-  robot-tibia bushing and robot loads.'
+  robot loads on the tibia.'
 units:
   length: mm
   angle: rad
@@ -14,8 +14,6 @@ bodies:
 - talus
 - tibia
 - fibula
-- robot_base
-- robot
 joints:
   foot_fixture:
     parent: ground
@@ -75,14 +73,6 @@ joints:
           law: linear
           stiffness: 1943.75
           neutral: 0.0
-      st_ty:
-        type: translation
-        axis: y
-        mode: free
-        stiffness:
-          law: linear
-          stiffness: 10000.0
-          neutral: 0.0
       st_tz:
         type: translation
         axis: z
@@ -141,14 +131,6 @@ joints:
           law: linear
           stiffness: 5403.54
           neutral: 0.0
-      tc_ty:
-        type: translation
-        axis: y
-        mode: free
-        stiffness:
-          law: linear
-          stiffness: 10000.0
-          neutral: 0.0
       tc_tz:
         type: translation
         axis: z
@@ -171,25 +153,9 @@ joints:
       - 0.0
       - 0.0
     coordinates:
-      tf_rx:
-        type: rotation
-        axis: x
-        mode: free
-        stiffness:
-          law: linear
-          stiffness: 10.0
-          neutral: 0.0
       tf_ry:
         type: rotation
         axis: y
-        mode: free
-        stiffness:
-          law: linear
-          stiffness: 10.0
-          neutral: 0.0
-      tf_rz:
-        type: rotation
-        axis: z
         mode: free
         stiffness:
           law: linear
@@ -203,14 +169,6 @@ joints:
           law: linear
           stiffness: 100.0
           neutral: 0.0
-      tf_ty:
-        type: translation
-        axis: y
-        mode: free
-        stiffness:
-          law: linear
-          stiffness: 100.0
-          neutral: 0.0
       tf_tz:
         type: translation
         axis: z
@@ -219,55 +177,6 @@ joints:
           law: linear
           stiffness: 100.0
           neutral: 0.0
-  robot_mount:
-    parent: ground
-    child: robot_base
-    parent_frame:
-      orientation: *id002
-    child_frame:
-      orientation: *id002
-    coordinates:
-      robot_flexion:
-        type: rotation
-        axis:
-        - 0
-        - 0
-        - -1
-        mode: prescribed
-        value: 0.0
-  robot_tool:
-    parent: robot_base
-    child: robot
-    parent_frame:
-      origin:
-      - 0.0
-      - 430.0
-      - 0.0
-    coordinates:
-      robot_tx:
-        type: translation
-        axis: x
-        mode: free
-      robot_ty:
-        type: translation
-        axis: y
-        mode: free
-      robot_tz:
-        type: translation
-        axis: z
-        mode: free
-      robot_rx:
-        type: rotation
-        axis: x
-        mode: free
-      robot_ry:
-        type: rotation
-        axis: y
-        mode: free
-      robot_rz:
-        type: rotation
-        axis: z
-        mode: free
 landmarks:
   calcaneus_node:
     body: calcaneus
@@ -528,22 +437,10 @@ elements:
       stiffness: 974.454
       eps_l: 0.03
     reference_strain: 0.02
-bushings:
-  robot_interface:
-    body_a: robot
-    body_b: tibia
-    translational_stiffness:
-    - 70700.0
-    - 70700.0
-    - 70700.0
-    rotational_stiffness:
-    - 14700.0
-    - 14700.0
-    - 14700.0
 loads:
   axial_preload:
     kind: force
-    body: robot
+    body: tibia
     direction:
     - 0
     - -1
@@ -551,7 +448,7 @@ loads:
     frame: body
   lateral_force:
     kind: force
-    body: robot
+    body: tibia
     direction:
     - 0
     - 0
@@ -563,7 +460,7 @@ loads:
     frame: body
   axial_moment:
     kind: moment
-    body: robot
+    body: tibia
     direction:
     - 0
     - 1
@@ -571,7 +468,7 @@ loads:
     frame: body
   valgus_moment:
     kind: moment
-    body: robot
+    body: tibia
     direction:
     - 1
     - 0
@@ -581,7 +478,7 @@ measures:
   tibial_rotation:
     type: cardan
     body: tibia
-    relative_to: robot_base
+    relative_to: calcaneus
     sequence: zxy
     component: 2
   valgus_rotation:
@@ -589,13 +486,13 @@ measures:
     start: calcaneus_node
     end: superior_tibia
     normal:
-      body: robot_base
+      body: calcaneus
       direction:
       - 1
       - 0
       - 0
     reference:
-      body: robot_base
+      body: calcaneus
       direction:
       - 0
       - 1
@@ -721,3 +618,12 @@ metadata:
     fibula_origin: distal syndesmosis, world (-2, 15, 20) mm
   frames: mm, x anterior, y superior, z lateral (right leg); world origin at the Gait2392 ankle centre;
     all body frames parallel to it in the neutral pose
+  robot_interface:
+    translational_N_per_mm: 70700.0
+    rotational_N_m_per_rad: 14700.0
+    source: 'shared/data/seed000_protocol_and_parameters.csv: seed 000 (Shayestehpour et al. 2025, Foot
+      Ankle Orthop, doi:10.1177/24730114251356497)'
+    how: 'not a solved body in the default model: a robot tool body on six free coordinates plus this
+      bushing adds 6 stiff DOFs (compile > 3 min on 2 cores, and the near-rigid, zero-stiffness tool body
+      stalls the damped Newton). In series it adds 2/14700 rad = 0.008 deg and 30/70700 mm = 0.4 um to
+      the test outcomes; build with --robot to write a variant that solves it.'

@@ -1,0 +1,219 @@
+"""Benchmark: passive ankle torque of ``ankle-robot-3dof`` (issue 3), ligsim vs OpenSim 4.6.
+
+Measures, in one run on one machine:
+
+* ligsim single-pose latency (p50, p99) of ``PassiveTorqueEstimator`` (3 angles -> 3 torques);
+* ligsim batched throughput (poses/s) of ``PassiveTorqueEstimator.batch``;
+* OpenSim 4.6 on the same model, built here with the opensim API from the same points and
+  laws (tibia welded to ground, foot on a CustomJoint with rotations aa, ie, dp about
+  -y, x, z; each element an ExpressionBasedPointToPointForce with the same force law); the
+  torques are the generalized forces from ``InverseDynamicsSolver`` at zero speed and
+  acceleration with gravity off (``Q = -tau``), one pose at a time in a Python loop;
+* the largest relative difference of the two sets of torques.
+
+Writes the ``## Ankle torque (issue 3)`` section of ``BENCHMARKS.md`` (other sections are
+kept). Run: ``python benchmarks/bench_ankle_torque.py [--poses 2000] [--batch 100000]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import platform
+import re
+import time
+from pathlib import Path
+
+import jax
+import numpy as np
+
+# Synchronous CPU dispatch, as `ligsim torque` uses: must precede the first JAX computation.
+jax.config.update("jax_cpu_enable_async_dispatch", False)
+
+from ligsim.studies.ankle_torque import (  # noqa: E402
+    DOFS,
+    PassiveTorqueEstimator,
+    load_base_model,
+)
+
+ROOT = Path(__file__).resolve().parents[1]
+SECTION = "## Ankle torque (issue 3)"
+
+
+def build_opensim(model):
+    """An OpenSim model with the same bodies, joint, points and laws as ``model``."""
+    import opensim as osim
+
+    st, prm = model.structure, model.params
+    om = osim.Model()
+    om.setName(model.name)
+    om.setGravity(osim.Vec3(0, 0, 0))
+    bodies = {}
+    for name in ("tibia", "foot"):
+        body = osim.Body(name, 1.0, osim.Vec3(0), osim.Inertia(0.01, 0.01, 0.01))
+        om.addBody(body)
+        bodies[name] = body
+    om.addJoint(osim.WeldJoint("tibia_weld", om.getGround(), bodies["tibia"]))
+    transform = osim.SpatialTransform()
+    ankle = st.joint_names.index("ankle")
+    for k, c in enumerate(st.joint_coordinates[ankle]):
+        axis = transform.updTransformAxis(k)
+        axis.setCoordinateNames(osim.ArrayStr(st.coordinate_names[c], 1))
+        axis.setAxis(osim.Vec3(*prm["coordinate_axis"][c]))
+        axis.set_function(osim.LinearFunction())
+    for k in (3, 4, 5):
+        transform.updTransformAxis(k).set_function(osim.Constant(0.0))
+    origin = osim.Vec3(*prm["joint_parent_p"][ankle])
+    om.addJoint(osim.CustomJoint("ankle", bodies["tibia"], origin, osim.Vec3(0),
+                                 bodies["foot"], osim.Vec3(0), osim.Vec3(0), transform))
+    pts = prm["point_position"]
+    for e, name in enumerate(st.element_names):
+        i = st.element_point_start[e]
+        law = st.element_laws[e]
+        slack = float(_slack(model)[e])
+        if law == "LinearTensionSpring":
+            expr = f"{float(prm['law_stiffness'][e])!r}*max(0,d-{slack!r})"
+        else:
+            shape, eps0 = float(prm["law_shape"][e]), float(prm["law_eps0"][e])
+            scale = float(prm["law_max_force"][e] / np.expm1(shape))
+            expr = f"{scale!r}*(exp({shape!r}*max(0,d/{slack!r}-1)/{eps0!r})-1)"
+        force = osim.ExpressionBasedPointToPointForce(
+            "tibia", osim.Vec3(*pts[i]), "foot", osim.Vec3(*pts[i + 1]), expr)
+        force.setName(name)  # a positive expression is a tension (pulls the points together)
+        om.addForce(force)
+    om.finalizeConnections()
+    return om
+
+
+def _slack(model):
+    import jax.numpy as jnp
+
+    from ligsim.model.kinematics import slack_lengths
+
+    params = {k: jnp.asarray(v) for k, v in model.params.items()}
+    return np.asarray(slack_lengths(model.structure, params))
+
+
+class OpenSimTorque:
+    """Generalized passive torques [dp, ie, aa] of the OpenSim model, one pose per call."""
+
+    def __init__(self, model) -> None:
+        import opensim as osim
+
+        self.om = build_opensim(model)
+        self.state = self.om.initSystem()
+        self.coords = [self.om.getCoordinateSet().get(d) for d in DOFS]
+        self.solver = osim.InverseDynamicsSolver(self.om)
+        self.udot = osim.Vector(3, 0.0)
+        names = [self.om.getCoordinateSet().get(i).getName() for i in range(3)]
+        self.order = [names.index(d) for d in DOFS]
+
+    def __call__(self, dp, ie, aa):
+        for c, v in zip(self.coords, (dp, ie, aa), strict=True):
+            c.setValue(self.state, float(v), False)
+        tau = self.solver.solve(self.state, self.udot)
+        return -np.array([tau.get(i) for i in self.order])
+
+
+def _latency(fn, poses, repeat=1):
+    times = np.empty(len(poses) * repeat)
+    k = 0
+    for _ in range(repeat):
+        for p in poses:
+            t0 = time.perf_counter()
+            fn(*p)
+            times[k] = time.perf_counter() - t0
+            k += 1
+    return np.percentile(times, 50), np.percentile(times, 99)
+
+
+def run(n_single: int, n_batch: int) -> dict:
+    """Measure everything; return the numbers."""
+    model = load_base_model()
+    rng = np.random.default_rng(3)
+    poses = np.deg2rad(rng.uniform([-40, -20, -20], [30, 20, 20], (n_single, 3)))
+    big = np.deg2rad(rng.uniform([-40, -20, -20], [30, 20, 20], (n_batch, 3)))
+    est = PassiveTorqueEstimator(model)
+    _latency(est, poses[:200])
+    lig_p50, lig_p99 = _latency(est, poses, repeat=3)
+    est.batch(big)
+    t0 = time.perf_counter()
+    lig_batch = est.batch(big)
+    lig_rate = n_batch / (time.perf_counter() - t0)
+    osm = OpenSimTorque(model)
+    _latency(osm, poses[:50])
+    t0 = time.perf_counter()
+    ref = np.array([osm(*p) for p in poses])
+    osim_rate = n_single / (time.perf_counter() - t0)
+    osim_p50, osim_p99 = _latency(osm, poses[:500])
+    ours = est.batch(poses)
+    rel = np.abs(ours - ref).max() / np.abs(ref).max()
+    del lig_batch
+    return {"lig_p50_us": lig_p50 * 1e6, "lig_p99_us": lig_p99 * 1e6, "lig_rate": lig_rate,
+            "osim_p50_us": osim_p50 * 1e6, "osim_p99_us": osim_p99 * 1e6,
+            "osim_rate": osim_rate, "max_rel_diff": rel, "n_single": n_single,
+            "n_batch": n_batch}
+
+
+def section(r: dict) -> str:
+    """The Markdown section."""
+    import opensim
+
+    load = ", ".join(f"{v:.1f}" for v in os.getloadavg())
+    machine = (f"{platform.processor() or platform.machine()}, {os.cpu_count()} CPUs, "
+               f"load average {load} while running")
+    p50, p99 = r["osim_p50_us"] / r["lig_p50_us"], r["osim_p99_us"] / r["lig_p99_us"]
+    rate = r["lig_rate"] / r["osim_rate"]
+    return f"""{SECTION}
+
+`benchmarks/bench_ankle_torque.py`, model `ankle-robot-3dof` (12 muscles, 7 ligaments, 3
+prescribed rotations): three angles in, three passive torques out. Both tools on the same
+machine in the same run ({machine}; jax {jax.__version__} CPU, OpenSim
+{opensim.GetVersion()}); OpenSim model built with its API from the same points and laws
+(`ExpressionBasedPointToPointForce`, `CustomJoint`, torques from `InverseDynamicsSolver`).
+
+| measure | ligsim | OpenSim 4.6 | ratio |
+|---|---|---|---|
+| single-pose latency p50 (µs) | {r['lig_p50_us']:.1f} | {r['osim_p50_us']:.1f} | {p50:.1f}× |
+| single-pose latency p99 (µs) | {r['lig_p99_us']:.1f} | {r['osim_p99_us']:.1f} | {p99:.1f}× |
+| batched throughput (poses/s) | {r['lig_rate']:.3g} | {r['osim_rate']:.3g} | {rate:.0f}× |
+
+OpenSim batched is a Python loop of single poses. Largest torque difference ligsim vs
+OpenSim over {r["n_single"]} random poses:
+{r['max_rel_diff']:.1e} of the largest torque. ligsim latency: `PassiveTorqueEstimator`
+(one jit-compiled call + NumPy conversion, synchronous CPU dispatch as in `ligsim torque`)
+over {3 * r['n_single']} calls; batch:
+`PassiveTorqueEstimator.batch` on {r['n_batch']} poses (vmapped chunks of 256). Goals
+(issue 3): ≥ 50× OpenSim batched — {"met" if rate >= 50 else "NOT met"} ({rate:.0f}×);
+p99 < 100 µs — {"met" if r['lig_p99_us'] < 100 else "NOT met"} ({r['lig_p99_us']:.0f} µs).
+Shared machines are noisy (p99 is dominated by scheduling on a loaded machine): compare
+ratios from one run, not absolute times across runs.
+"""
+
+
+def write(text: str) -> Path:
+    """Replace (or add) this section of BENCHMARKS.md."""
+    path = ROOT / "BENCHMARKS.md"
+    old = path.read_text() if path.exists() else "# Benchmarks\n"
+    pattern = re.compile(rf"^{re.escape(SECTION)}\n.*?(?=^## |\Z)", re.S | re.M)
+    new = pattern.sub(text.rstrip() + "\n\n", old) if pattern.search(old) else (
+        old.rstrip() + "\n\n" + text)
+    path.write_text(new.rstrip() + "\n")
+    return path
+
+
+def main() -> None:
+    """Run the benchmark and write BENCHMARKS.md."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--poses", type=int, default=2000)
+    ap.add_argument("--batch", type=int, default=100_000)
+    ap.add_argument("--no-write", action="store_true")
+    args = ap.parse_args()
+    text = section(run(args.poses, args.batch))
+    print(text)
+    if not args.no_write:
+        print(f"wrote {write(text)}")
+
+
+if __name__ == "__main__":
+    main()
