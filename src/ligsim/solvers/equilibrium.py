@@ -347,9 +347,13 @@ def equilibrium_derivatives(
     theta0 = jnp.asarray(parameter_vector(model, parameters))
     keys = ("q", "lengths", "forces", "reactions", "measures")
 
+    # Loads the conditions do not set take their values from the (differentiated) params.
+    defaults = jnp.asarray([name not in (loads or {}) for name in model.structure.load_names])
+
     def outputs(theta):
         params = with_parameters(model, parameters, theta)
-        out = solve_batch(model.structure, options, params, q_base, load_values, x0)
+        values = jnp.where(defaults[None, :], params["load_value"][None, :], load_values)
+        out = solve_batch(model.structure, options, params, q_base, values, x0)
         return {k: out[k] for k in keys}, out["status"]
 
     jac, status = jax.jacfwd(outputs, has_aux=True)(theta0)
