@@ -39,7 +39,8 @@ from numpy.typing import ArrayLike, NDArray
 from ligsim._errors import ModelError
 from ligsim.analysis.metrics import mad, nrmsd, rmsd
 from ligsim.model.evaluate import evaluate_poses
-from ligsim.model.kinematics import element_lengths, slack_lengths
+from ligsim.model.forces import element_forces
+from ligsim.model.kinematics import element_lengths, moment_arms, slack_lengths
 from ligsim.model.model import Model
 
 __all__ = [
@@ -177,103 +178,22 @@ def torque_dataset(
     return ds
 
 
-def _joint_of(model: Model) -> int:
-    """Index of the joint that carries dp, ie, aa; checks the estimator's assumptions."""
-    st = model.structure
-    idx = _dof_index(model)
-    joints = [j for j, c in enumerate(st.joint_coordinates) if set(idx) <= set(c)]
-    problems = []
-    if not joints or len(st.joint_coordinates[joints[0]]) != 3:
-        problems.append("dp, ie, aa must be the only coordinates of one joint")
-    elif any(st.coordinate_types[c] != "rotation" for c in st.joint_coordinates[joints[0]]):
-        problems.append("the joint's coordinates must be rotations")
-    else:
-        j = joints[0]
-        ends = {st.joint_parent[j], st.joint_child[j]}
-        for e, name in enumerate(st.element_names):
-            lo, hi = st.element_point_start[e], st.element_point_start[e + 1]
-            bodies = st.point_bodies[lo:hi]
-            if hi - lo != 2 or set(bodies) != ends or bodies[1] != st.joint_child[j]:
-                problems.append(f"element {name} must run from the parent to the child body")
-        if st.bushing_names or st.load_names or any(s != "none" for s in
-                                                    st.coordinate_stiffness):
-            problems.append("bushings, loads and coordinate springs are not supported")
-    if problems:
-        raise ModelError(f"{model.source}: PassiveTorqueEstimator: {problems[0]}; got "
-                         f"{len(st.element_names)} elements, joints {list(st.joint_names)}")
-    return joints[0]
-
-
-def _mm(x: list, y: list) -> list:
-    """3 x 3 product of matrices held as nested lists of scalars."""
-    return [[x[i][0] * y[0][n] + x[i][1] * y[1][n] + x[i][2] * y[2][n] for n in range(3)]
-            for i in range(3)]
-
-
 def _torque_kernel(model: Model):
     """A pure function (3,) angles [dp, ie, aa] rad → (3,) torques N·m for ``model``.
 
-    Straight two-point elements across one 3-rotation joint: lengths in the parent frame and
-    ``Q = -J^T f`` with ``J = dL/dθ`` from the closed-form derivative of the rotation. Equal
-    to :func:`ligsim.model.forces.generalized_forces` (tested) at a fraction of its cost per
-    call: scalar 3 x 3 algebra and elements sorted by law, so XLA fuses it into few kernels.
+    The core's closed-form moment arms and laws with the model's numbers baked in as
+    constants: ``Q = Σ f_e r_e`` (tissue torque on the foot).
     """
-    from ligsim.laws import LINE_LAWS
-
-    st, prm = model.structure, model.params
-    j = _joint_of(model)
-    coords = st.joint_coordinates[j]
-    order = [coords.index(i) for i in _dof_index(model)]  # DOFS position -> joint position
-    inverse = np.argsort(order).tolist()
-    axes = np.asarray(prm["coordinate_axis"][list(coords)])
-    r_p, o_p = prm["joint_parent_R"][j], prm["joint_parent_p"][j]
-    r_c, o_c = prm["joint_child_R"][j], prm["joint_child_p"][j]
-    params = {k: jnp.asarray(v) for k, v in prm.items()}
-    slack = np.asarray(slack_lengths(st, params))
-    # Elements sorted by law, so each law acts on a contiguous slice.
-    groups, perm = [], []
-    for name, law in LINE_LAWS.items():
-        ix = [i for i, n in enumerate(st.element_laws) if n == name]
-        if ix:
-            kw = {p[0]: jnp.asarray(prm[f"law_{p[0]}"][ix]) for p in law.parameters}
-            groups.append((law, slice(len(perm), len(perm) + len(ix)), jnp.asarray(slack[ix]), kw))
-            perm += ix
-    starts = np.asarray(st.element_point_start[:-1])[perm]
-    pts = np.asarray(prm["point_position"])
-    # d = R_p A(θ) R_c^T (p_child - o_c) + o_p - p_parent, all in the parent body's frame.
-    u = ((pts[starts + 1] - o_c) @ r_c).T  # child points in the joint frame, (3, ne)
-    u = [jnp.asarray(x) for x in u]
-    w = [jnp.asarray(x) for x in (o_p - pts[starts]).T]
-    skew = [np.cross(np.eye(3), a) for a in axes]  # K_k v = a_k x v
-    outer = [np.outer(a, a) for a in axes]
-    r_p = r_p.tolist()
-
-    def rodrigues(c, s, k):
-        return [[c * (i == m) + s * skew[k][i, m] + (1.0 - c) * outer[k][i, m]
-                 for m in range(3)] for i in range(3)]
-
-    def const_mm(k, y):  # K_k @ y with constant K_k, skipping its zeros
-        return [[sum(skew[k][i, m] * y[m][n] for m in range(3) if skew[k][i, m] != 0.0)
-                 for n in range(3)] for i in range(3)]
+    st = model.structure
+    params = {k: jnp.asarray(v) for k, v in model.params.items()}
+    slack = slack_lengths(st, params)
+    index = jnp.asarray(_dof_index(model))
+    base = jnp.asarray(model.params["coordinate_value"])
 
     def kernel(angles):
-        # 3 x 3 matrices as nested lists of scalars: XLA fuses the whole pose into a few
-        # kernels, where array-shaped 3 x 3 products would each be a kernel launch.
-        theta = [angles[i] for i in inverse]
-        a = [rodrigues(jnp.cos(t), jnp.sin(t), k) for k, t in enumerate(theta)]
-        a12 = _mm(a[1], a[2])
-        # R and dR/dθ_k (body-fixed sequence, dA_k/dθ_k = K_k A_k), premultiplied by R_p.
-        mats = [_mm(a[0], a12), _mm(const_mm(0, a[0]), a12),
-                _mm(a[0], _mm(const_mm(1, a[1]), a[2])), _mm(_mm(a[0], a[1]), const_mm(2, a[2]))]
-        mats = [_mm(r_p, m) for m in mats]
-        moved = [[m[i][0] * u[0] + m[i][1] * u[1] + m[i][2] * u[2] for i in range(3)]
-                 for m in mats]
-        d = [moved[0][i] + w[i] for i in range(3)]
-        length = jnp.sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2])
-        force = jnp.concatenate([law.force(length[sl], l0, **kw)
-                                 for law, sl, l0, kw in groups]) / length
-        q = [-jnp.sum(force * (d[0] * mv[0] + d[1] * mv[1] + d[2] * mv[2])) for mv in moved[1:]]
-        return jnp.stack([q[i] for i in order])
+        q = base.at[index].set(angles)
+        forces = element_forces(st, params, element_lengths(st, params, q), slack)
+        return (forces @ moment_arms(st, params, q))[index]
 
     return kernel
 
@@ -293,8 +213,8 @@ class PassiveTorqueEstimator:
     Parameters
     ----------
     model : Model
-        A model with one joint of three rotations ``dp``, ``ie``, ``aa`` and straight
-        two-point elements across it (``ankle-robot-3dof`` and its scaled versions).
+        A model with coordinates ``dp``, ``ie``, ``aa`` (``ankle-robot-3dof`` and its
+        scaled versions).
 
     Examples
     --------
