@@ -36,6 +36,7 @@ Params = dict[str, Array]
 
 def _by_law(structure: Structure, params: Params, lengths: Array, slack: Array, method: str):
     """Evaluate ``method`` ('force' or 'energy') of each element's law, grouped by law."""
+    lengths, slack = jnp.asarray(lengths), jnp.asarray(slack)
     out = jnp.zeros_like(lengths)
     for name, law in LINE_LAWS.items():
         idx = [i for i, n in enumerate(structure.element_laws) if n == name]
