@@ -16,10 +16,12 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ligsim.model.forces import element_forces, generalized_forces_from_arms
-from ligsim.model.kinematics import element_lengths, measures, moment_arms, slack_lengths
+from ligsim.model.kinematics import element_geometry, measures, slack_lengths
 from ligsim.model.model import Model, Structure
 
 __all__ = ["evaluate_poses", "pose_outputs"]
+
+_CHUNK = 512
 
 Array = Any
 
@@ -33,9 +35,8 @@ def pose_outputs(structure: Structure, params: Mapping[str, Array], slack: Array
     n_coords), ``generalized_forces`` (n_coords,) of every element, spring, bushing and
     load together, and ``measures`` (n_channels,) rad or m.
     """
-    lengths = element_lengths(structure, params, q)
+    lengths, arms = element_geometry(structure, params, q)
     forces = element_forces(structure, params, lengths, slack)
-    arms = moment_arms(structure, params, q)
     safe = jnp.where(slack > 0, slack, 1.0)
     return {
         "lengths": lengths,
@@ -53,7 +54,16 @@ def pose_outputs(structure: Structure, params: Mapping[str, Array], slack: Array
 def _evaluate(structure: Structure, params: Mapping[str, Array], q: Array,
               load_values: Array) -> dict[str, Array]:
     slack = slack_lengths(structure, params)
-    out = jax.vmap(partial(pose_outputs, structure, params, slack))(q, load_values)
+    batch = jax.vmap(partial(pose_outputs, structure, params, slack))
+    # Chunks of poses keep each chunk's temporaries in cache: faster than one huge vmap.
+    n = q.shape[0]
+    size = min(_CHUNK, n)
+    chunks = -(-n // size)
+    pad = chunks * size - n
+    q_c, l_c = (jnp.pad(a, ((0, pad), (0, 0)), mode="edge").reshape(chunks, size, a.shape[1])
+                for a in (q, load_values))
+    out = jax.lax.map(lambda args: batch(*args), (q_c, l_c))
+    out = {k: v.reshape((chunks * size, *v.shape[2:]))[:n] for k, v in out.items()}
     out["slack_lengths"] = slack
     return out
 

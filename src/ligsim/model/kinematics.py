@@ -18,6 +18,7 @@ from ligsim.model.model import Structure
 __all__ = [
     "body_poses",
     "element_directions",
+    "element_geometry",
     "element_lengths",
     "landmark_positions",
     "measures",
@@ -164,24 +165,33 @@ def element_directions(structure: Structure, params: Params, q: Array) -> Array:
     return d / jnp.linalg.norm(d, axis=-1, keepdims=True)
 
 
-def moment_arms(structure: Structure, params: Params, q: Array) -> Array:
-    """Moment arms ``-dL/dq`` of every element about every coordinate, (n_elements, n_coords).
+def element_geometry(structure: Structure, params: Params, q: Array) -> tuple[Array, Array]:
+    """Lengths (n_elements,) m and moment arms (n_elements, n_coords) from one pass.
 
-    In m for rotations (N·m per N of tension) and dimensionless for translations; the sign
-    is OpenSim's: a positive moment arm means tension drives the coordinate positive.
-    Computed in closed form from the segments' unit vectors and the points' geometric
-    Jacobians (:func:`point_jacobians`).
+    The moment arm ``-dL/dq`` is in m for rotations (N·m per N of tension) and
+    dimensionless for translations; its sign is OpenSim's: a positive moment arm means
+    tension drives the coordinate positive. Closed form, from each segment's unit vector and
+    its end points' geometric Jacobians (:func:`point_jacobians`).
     """
-    n = len(structure.element_names)
+    n, nc = len(structure.element_names), len(structure.coordinate_names)
     if n == 0:
-        return jnp.zeros((0, len(structure.coordinate_names)))
+        return jnp.zeros(0), jnp.zeros((0, nc))
     pts, jac = point_jacobians(structure, params, q, structure.point_bodies,
                                params["point_position"])
     a, b, owner = _segments(structure)
     d = pts[b] - pts[a]
-    u = d / jnp.linalg.norm(d, axis=-1, keepdims=True)
-    rate = jnp.einsum("si,sic->sc", u, jac[b] - jac[a])  # dL_seg/dq
-    return -jax.ops.segment_sum(rate, owner, num_segments=n)
+    seg = jnp.linalg.norm(d, axis=-1)
+    rate = jnp.einsum("si,sic->sc", d / seg[:, None], jac[b] - jac[a])  # dL_seg/dq
+    lengths = jax.ops.segment_sum(seg, owner, num_segments=n)
+    return lengths, -jax.ops.segment_sum(rate, owner, num_segments=n)
+
+
+def moment_arms(structure: Structure, params: Params, q: Array) -> Array:
+    """Moment arms ``-dL/dq`` of every element about every coordinate, (n_elements, n_coords).
+
+    See :func:`element_geometry` for units and sign.
+    """
+    return element_geometry(structure, params, q)[1]
 
 
 def slack_lengths(structure: Structure, params: Params) -> Array:
