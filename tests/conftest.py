@@ -34,12 +34,16 @@ joints:
 elements:
   left:
     kind: other
-    path: [{body: ground, position: [-0.1, 0, 0]}, {body: slider, position: [0, 0, 0]}]
+    path:
+      - {body: ground, position: [-0.1, 0, 0]}
+      - {body: slider, position: [0, 0, 0]}
     law: {type: LinearTensionSpring, stiffness: 1000.0}
     slack_length: 0.09
   right:
     kind: other
-    path: [{body: ground, position: [0.1, 0, 0]}, {body: slider, position: [0, 0, 0]}]
+    path:
+      - {body: ground, position: [0.1, 0, 0]}
+      - {body: slider, position: [0, 0, 0]}
     law: {type: LinearTensionSpring, stiffness: 3000.0}
     slack_length: 0.09
 loads:
@@ -72,7 +76,9 @@ joints:
 elements:
   lig:
     kind: ligament
-    path: [{body: ground, position: [30, 40, 0]}, {body: arm, position: [30, 0, 0]}]
+    path:
+      - {body: ground, position: [30, 40, 0]}
+      - {body: arm, position: [30, 0, 0]}
     law: {type: Blankevoort1991, stiffness: 1500.0, eps_l: 0.03}
     reference_strain: 0.05
 loads:
@@ -124,11 +130,15 @@ joints:
         stiffness: {law: quadratic, stiffness: 3.0, quadratic: 4.0, neutral: 0.01}
 elements:
   ACL:
-    path: [{body: femur, position: [-0.005, 0.010, 0.006]}, {body: tibia, position: [0.008, -0.020, -0.002]}]
+    path:
+      - {body: femur, position: [-0.005, 0.010, 0.006]}
+      - {body: tibia, position: [0.008, -0.020, -0.002]}
     law: {type: Blankevoort1991, stiffness: 5000.0}
     reference_strain: 0.03
   PCL:
-    path: [{body: femur, position: [0.004, 0.012, -0.004]}, {body: tibia, position: [-0.010, -0.022, 0.001]}]
+    path:
+      - {body: femur, position: [0.004, 0.012, -0.004]}
+      - {body: tibia, position: [-0.010, -0.022, 0.001]}
     law: {type: Blankevoort1991, stiffness: 9000.0, eps_l: 0.025}
     reference_strain: 0.01
     reference_pose: {flexion: 0.3}
@@ -140,11 +150,15 @@ elements:
     law: {type: Blankevoort1991, stiffness: 2750.0}
     slack_length: 0.071
   LCL:
-    path: [{body: femur, position: [-0.002, 0.018, 0.032]}, {body: tibia, position: [-0.006, -0.045, 0.036]}]
+    path:
+      - {body: femur, position: [-0.002, 0.018, 0.032]}
+      - {body: tibia, position: [-0.006, -0.045, 0.036]}
     law: {type: Blankevoort1991, stiffness: 2000.0}
     reference_strain: -0.02
   POL:
-    path: [{body: femur, position: [-0.015, 0.015, -0.020]}, {body: tibia, position: [-0.018, -0.015, -0.025]}]
+    path:
+      - {body: femur, position: [-0.015, 0.015, -0.020]}
+      - {body: tibia, position: [-0.018, -0.015, -0.025]}
     law: {type: Blankevoort1991, stiffness: 1500.0, eps_l: 0.04}
     reference_strain: 0.04
 loads:

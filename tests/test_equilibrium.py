@@ -16,6 +16,9 @@ from scipy.optimize import brentq
 import ligsim
 from ligsim import ConvergenceError, Status
 
+TOL = 1e-12  # N and N·m: one tolerance everywhere, so each model compiles few variants
+SOLVE = {"tol_force": TOL, "tol_moment": TOL}
+
 # ---------------------------------------------------------------- two opposing springs
 
 
@@ -31,13 +34,18 @@ def _springs_closed_form(load: float) -> float:
     return x
 
 
-def test_springs_displacement_is_load_over_total_stiffness(springs_model):
+@pytest.fixture(scope="module")
+def springs_taut(springs_model):
     loads = np.array([0.0, 2.0, 5.0, -7.5, -12.0])
-    eq = ligsim.solve_equilibrium(springs_model, loads={"push": loads}, tol_force=1e-9)
+    return loads, ligsim.solve_equilibrium(springs_model, loads={"push": loads}, **SOLVE)
+
+
+def test_springs_displacement_is_load_over_total_stiffness(springs_taut):
+    loads, eq = springs_taut
     assert eq.converged.all()
+    assert np.all(np.abs(eq.residual) <= TOL)
     x = eq.coordinate("x")
-    rest = x[0]
-    np.testing.assert_allclose(x - rest, loads / (SPRINGS["k1"] + SPRINGS["k2"]), atol=1e-12)
+    np.testing.assert_allclose(x - x[0], loads / (SPRINGS["k1"] + SPRINGS["k2"]), atol=1e-12)
     np.testing.assert_allclose(x, [_springs_closed_form(f) for f in loads], atol=1e-12)
     # Both taut throughout: tensions k (L - L0) with L = a ± x.
     a = SPRINGS["a"]
@@ -47,20 +55,16 @@ def test_springs_displacement_is_load_over_total_stiffness(springs_model):
 
 
 def test_springs_slack_case(springs_model):
-    # Past F = k1 (2a - l1 - l2) + ... the right spring goes slack; only the left one holds.
-    loads = np.array([60.0, 100.0, -110.0])
-    eq = ligsim.solve_equilibrium(springs_model, loads={"push": loads}, tol_force=1e-9)
+    # Beyond |F| of about 60 N one spring goes slack and the other holds the whole load.
+    loads = np.array([60.0, 100.0, -110.0, -200.0, 0.0])
+    eq = ligsim.solve_equilibrium(springs_model, loads={"push": loads}, **SOLVE)
     assert eq.converged.all()
     expected = [_springs_closed_form(f) for f in loads]
     np.testing.assert_allclose(eq.coordinate("x"), expected, atol=1e-12)
     assert eq.force("right")[0] == 0.0 and eq.force("right")[1] == 0.0
-    assert eq.force("left")[2] == 0.0
+    assert eq.force("left")[2] == 0.0 and eq.force("left")[3] == 0.0
     np.testing.assert_allclose(eq.force("left")[:2], loads[:2], rtol=1e-10)
-
-
-def test_springs_residual_within_tolerance(springs_model):
-    eq = ligsim.solve_equilibrium(springs_model, loads={"push": [3.0, 30.0]}, tol_force=1e-7)
-    assert np.all(np.abs(eq.residual) <= 1e-7)
+    np.testing.assert_allclose(eq.force("right")[2:4], -loads[2:4], rtol=1e-10)
 
 
 # ---------------------------------------------------------------------- hinge
@@ -91,20 +95,35 @@ def _hinge_generalized_force(theta, moment):
     return -HINGE["k_rot"] * theta + _hinge_tension(theta) * _hinge_arm(theta) - moment
 
 
-@pytest.mark.parametrize("moment", [-2.0, -0.3, 0.0, 0.5, 2.0])
-def test_hinge_matches_scalar_closed_form(hinge_model, moment):
-    theta_ref = brentq(_hinge_generalized_force, -1.2, 1.2, args=(moment,), xtol=1e-15)
-    eq = ligsim.solve_equilibrium(hinge_model, loads={"moment": moment}, tol_moment=1e-10)
-    assert eq.converged.all()
-    assert eq.coordinate("theta")[0] == pytest.approx(theta_ref, abs=1e-9)
-    assert eq.force("lig")[0] == pytest.approx(_hinge_tension(theta_ref), rel=1e-7, abs=1e-9)
+MOMENTS = np.array([-2.0, -0.3, 0.0, 0.5, 2.0])  # N·m about −z
 
 
-def test_hinge_slack_ligament_leaves_the_spring_alone(hinge_model):
-    moment = -2.0  # drives theta positive until the ligament is slack
-    eq = ligsim.solve_equilibrium(hinge_model, loads={"moment": moment}, tol_moment=1e-12)
-    assert eq.force("lig")[0] == 0.0
-    assert eq.coordinate("theta")[0] == pytest.approx(-moment / HINGE["k_rot"], rel=1e-12)
+@pytest.fixture(scope="module")
+def hinge_solved(hinge_model):
+    return ligsim.solve_equilibrium(hinge_model, loads={"moment": MOMENTS}, **SOLVE)
+
+
+def test_hinge_matches_scalar_closed_form(hinge_solved):
+    reference = [brentq(_hinge_generalized_force, -1.2, 1.2, args=(m,), xtol=1e-15)
+                 for m in MOMENTS]
+    assert hinge_solved.converged.all()
+    np.testing.assert_allclose(hinge_solved.coordinate("theta"), reference, atol=1e-10)
+    np.testing.assert_allclose(hinge_solved.force("lig"), [_hinge_tension(t) for t in reference],
+                               rtol=1e-7, atol=1e-9)
+
+
+def test_hinge_slack_ligament_leaves_the_spring_alone(hinge_solved):
+    # -2 N·m drives theta positive until the ligament is slack: theta = -M / k.
+    assert MOMENTS[0] == -2.0
+    assert hinge_solved.force("lig")[0] == 0.0
+    assert hinge_solved.coordinate("theta")[0] == pytest.approx(2.0 / HINGE["k_rot"], rel=1e-12)
+
+
+def test_warm_start_at_the_solution_takes_no_iteration(hinge_model, hinge_solved):
+    again = ligsim.solve_equilibrium(hinge_model, loads={"moment": MOMENTS}, q0=hinge_solved.q,
+                                     **SOLVE)
+    np.testing.assert_array_equal(again.iterations, 0)
+    np.testing.assert_array_equal(again.q, hinge_solved.q)
 
 
 @pytest.fixture(scope="module")
@@ -125,11 +144,10 @@ def test_reaction_on_prescribed_coordinate_is_the_holding_moment(prescribed_hing
     np.testing.assert_allclose(eq.coordinate("theta"), thetas)
 
 
-def test_reaction_vanishes_at_the_free_equilibrium(hinge_model, prescribed_hinge):
-    free = ligsim.solve_equilibrium(hinge_model, loads={"moment": 0.7}, tol_moment=1e-12)
-    held = ligsim.solve_equilibrium(prescribed_hinge, prescribed={"theta": free.q[:, 0]},
-                                    loads={"moment": 0.7})
-    assert held.reactions[0, 0] == pytest.approx(0.0, abs=1e-11)
+def test_reaction_vanishes_at_the_free_equilibrium(hinge_solved, prescribed_hinge):
+    held = ligsim.solve_equilibrium(prescribed_hinge, prescribed={"theta": hinge_solved.q[:, 0]},
+                                    loads={"moment": MOMENTS})
+    np.testing.assert_allclose(held.reactions[:, 0], 0.0, atol=1e-11)
 
 
 def test_batched_conditions_equal_one_by_one_solves(ball_model):
@@ -141,11 +159,11 @@ def test_batched_conditions_equal_one_by_one_solves(ball_model):
         "torque": rng.uniform(-0.3, 0.3, n),
         "drawer": rng.uniform(-20.0, 20.0, n),
     }
-    batch = ligsim.solve_equilibrium(ball_model, loads=loads, tol_moment=1e-10)
+    batch = ligsim.solve_equilibrium(ball_model, loads=loads, **SOLVE)
     assert batch.converged.all()
     for i in range(n):
         one = ligsim.solve_equilibrium(ball_model, loads={k: v[i] for k, v in loads.items()},
-                                       tol_moment=1e-10)
+                                       **SOLVE)
         np.testing.assert_allclose(one.q[0], batch.q[i], atol=1e-12)
         np.testing.assert_allclose(one.forces[0], batch.forces[i], rtol=1e-9, atol=1e-9)
         assert one.iterations[0] == batch.iterations[i]
@@ -189,15 +207,18 @@ def test_unrestrained_coordinate_raises_with_explanation(unrestrained):
     assert list(info.value.result.converged) == [True, False]
 
 
-def test_iteration_limit_is_never_reported_converged(ball_model):
-    eq = ligsim.solve_equilibrium(ball_model, loads={"flex_moment": 3.0}, max_iter=1,
-                                  on_fail="flag", tol_moment=1e-12)
+def test_iteration_limit_is_never_reported_converged(springs_model):
+    # 150 N needs 0.09 m of travel; the step limit is 0.01 m per iteration.
+    eq = ligsim.solve_equilibrium(springs_model, loads={"push": 150.0}, max_iter=2,
+                                  on_fail="flag", **SOLVE)
     assert eq.status[0] == Status.MAX_ITERATIONS
-    assert np.max(np.abs(eq.residual)) > 1e-12
+    assert eq.iterations[0] == 2
+    assert abs(eq.residual[0, 0]) > 50.0  # N: most of the load is still unbalanced
 
 
 def test_bad_on_fail_is_refused(hinge_model):
-    with pytest.raises(ValueError, match=re.escape("on_fail: must be 'raise' or 'flag'; got 'warn'")):
+    expected = "on_fail: must be 'raise' or 'flag'; got 'warn'"
+    with pytest.raises(ValueError, match=f"^{re.escape(expected)}$"):
         ligsim.solve_equilibrium(hinge_model, on_fail="warn")
 
 
@@ -214,7 +235,7 @@ def _fd(model, path, index, h, solve_kwargs, keys=("q", "forces", "lengths")):
         flat = value.reshape(-1)
         flat[index] += sign * h / loc.scale
         edited = model.replace({path: value.tolist() if value.ndim else float(value)})
-        eq = ligsim.solve_equilibrium(edited, tol_force=1e-12, tol_moment=1e-12, **solve_kwargs)
+        eq = ligsim.solve_equilibrium(edited, **SOLVE, **solve_kwargs)
         outs.append({k: getattr(eq, k) for k in keys})
     return {k: (outs[0][k] - outs[1][k]) / (2.0 * h) for k in keys}
 
@@ -248,11 +269,13 @@ def test_hinge_derivatives_match_finite_differences(hinge_model):
         "elements.lig.reference_strain",
         "elements.lig.path.1.position",
         "joints.hinge.coordinates.theta.stiffness.stiffness",
+        "joints.hinge.coordinates.theta.stiffness.neutral",
     ]
-    steps = {"elements.lig.law.stiffness": 1e-2, "elements.lig.reference_strain": 1e-6,
+    steps = {"joints.hinge.coordinates.theta.stiffness.neutral": 1e-7,
+             "elements.lig.law.stiffness": 1e-2, "elements.lig.reference_strain": 1e-6,
              "elements.lig.path.1.position": 1e-7,
              "joints.hinge.coordinates.theta.stiffness.stiffness": 1e-5}
-    _check_derivatives(hinge_model, paths, {"loads": {"moment": [0.4, -0.2]}}, steps.get)
+    _check_derivatives(hinge_model, paths, {"loads": {"moment": MOMENTS}}, steps.get)
 
 
 def test_ball_derivatives_match_finite_differences(ball_model):
@@ -264,7 +287,7 @@ def test_ball_derivatives_match_finite_differences(ball_model):
     ]
     steps = {"elements.ACL.law.stiffness": 1e-1, "elements.MCL.slack_length": 1e-8,
              "elements.PCL.reference_strain": 1e-7, "elements.LCL.path.0.position": 1e-8}
-    loads = {"flex_moment": 0.6, "varus_moment": -0.2, "drawer": 15.0}
+    loads = {"flex_moment": 0.3, "varus_moment": 0.2, "drawer": -10.0}  # all four taut
     _check_derivatives(ball_model, paths, {"loads": loads}, steps.get)
 
 
@@ -275,3 +298,64 @@ def test_reaction_derivative_matches_closed_form(prescribed_hinge):
         prescribed_hinge, ["joints.hinge.coordinates.theta.stiffness.stiffness"],
         prescribed={"theta": theta}, loads={"moment": 0.2})
     assert deriv["reactions"][0, 0, 0] == pytest.approx(theta, rel=1e-12)
+
+
+def _hinge_stiffness(theta, moment, h=1e-7):
+    """dG/dθ of the hand-written hinge equation by central differences (N·m/rad)."""
+    return (_hinge_generalized_force(theta + h, moment)
+            - _hinge_generalized_force(theta - h, moment)) / (2 * h)
+
+
+def test_derivative_with_respect_to_a_load_value(hinge_model):
+    moment = 0.5
+    model = hinge_model.replace({"loads.moment.value": moment})
+    theta = brentq(_hinge_generalized_force, -1.2, 1.2, args=(moment,), xtol=1e-15)
+    deriv = ligsim.equilibrium_derivatives(model, ["loads.moment.value"])
+    # G(θ(M), M) = 0 with ∂G/∂M = −1: dθ/dM = 1 / G_θ.
+    assert deriv["q"][0, 0, 0] == pytest.approx(1.0 / _hinge_stiffness(theta, moment), rel=1e-5)
+
+
+@pytest.mark.xfail(strict=True, reason="core bug: equilibrium_derivatives builds q_base from "
+                   "model.params before theta is applied, so a prescribed or locked "
+                   "coordinate's value is not differentiated: dq/dθ and d(reaction)/dθ are 0")
+def test_derivative_with_respect_to_a_prescribed_value(prescribed_hinge):
+    theta_deg = 10.0
+    model = prescribed_hinge.replace({"joints.hinge.coordinates.theta.value": theta_deg})
+    deriv = ligsim.equilibrium_derivatives(model, ["joints.hinge.coordinates.theta.value"])
+    theta = np.radians(theta_deg)
+    assert deriv["q"][0, 0, 0] == pytest.approx(1.0, rel=1e-12)
+    # The holding moment is −G(θ): its derivative is −G_θ.
+    assert deriv["reactions"][0, 0, 0] == pytest.approx(-_hinge_stiffness(theta, 0.0), rel=1e-5)
+
+
+# ---------------------------------------------------------------------- bushing
+
+BUSHING_DOC = {
+    "name": "bushing-block",
+    "units": {"length": "m", "angle": "rad"},
+    "bodies": ["block"],
+    "joints": {"free6": {"parent": "ground", "child": "block", "coordinates": {
+        **{f"t{a}": {"type": "translation", "axis": a, "mode": "free"} for a in "xyz"},
+        **{f"r{a}": {"type": "rotation", "axis": a, "mode": "free"} for a in "xyz"},
+    }}},
+    "bushings": {"mount": {"body_a": "ground", "body_b": "block",
+                           "translational_stiffness": [1000.0, 2000.0, 4000.0],
+                           "rotational_stiffness": [10.0, 20.0, 40.0]}},
+    "loads": {
+        "fx": {"kind": "force", "body": "block", "direction": [1, 0, 0]},
+        "fy": {"kind": "force", "body": "block", "direction": [0, 1, 0]},
+        "mz": {"kind": "moment", "body": "block", "direction": [0, 0, 1]},
+    },
+}
+
+
+def test_bushing_deflections_are_load_over_stiffness():
+    model = build(BUSHING_DOC, "bushing")
+    eq = ligsim.solve_equilibrium(model, loads={"fx": [5.0, 0.0, 3.0], "fy": [0.0, -8.0, 4.0],
+                                                "mz": [0.0, 0.0, 2.0]}, **SOLVE)
+    expected = np.zeros((3, 6))
+    expected[0, 0] = 5.0 / 1000.0
+    expected[1, 1] = -8.0 / 2000.0
+    # A force at the block's origin and a moment about z: the Cardan z angle is the rotation.
+    expected[2, [0, 1, 5]] = [3.0 / 1000.0, 4.0 / 2000.0, 2.0 / 40.0]
+    np.testing.assert_allclose(eq.q, expected, atol=1e-12)

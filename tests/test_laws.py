@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -119,9 +121,10 @@ def test_energy_is_integral_of_force(name):
     edges = [a, *[x for x in kinks if a < x < b], b]
     nodes, weights = np.polynomial.legendre.leggauss(20)
     integral = 0.0
-    for lo, hi in zip(edges[:-1], edges[1:], strict=True):
+    for lo, hi in itertools.pairwise(edges):
         x = 0.5 * (hi - lo) * nodes + 0.5 * (hi + lo)
-        integral += 0.5 * (hi - lo) * float(np.sum(weights * np.asarray(law.force(x, L0, **params))))
+        force = np.asarray(law.force(x, L0, **params))
+        integral += 0.5 * (hi - lo) * float(np.sum(weights * force))
     delta_e = float(law.energy(b, L0, **params) - law.energy(a, L0, **params))
     assert delta_e == pytest.approx(integral, rel=1e-10)
 
