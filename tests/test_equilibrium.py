@@ -315,14 +315,12 @@ def test_derivative_with_respect_to_a_load_value(hinge_model):
     assert deriv["q"][0, 0, 0] == pytest.approx(1.0 / _hinge_stiffness(theta, moment), rel=1e-5)
 
 
-@pytest.mark.xfail(strict=True, reason="core bug: equilibrium_derivatives builds q_base from "
-                   "model.params before theta is applied, so a prescribed or locked "
-                   "coordinate's value is not differentiated: dq/dθ and d(reaction)/dθ are 0")
 def test_derivative_with_respect_to_a_prescribed_value(prescribed_hinge):
-    theta_deg = 10.0
-    model = prescribed_hinge.replace({"joints.hinge.coordinates.theta.value": theta_deg})
-    deriv = ligsim.equilibrium_derivatives(model, ["joints.hinge.coordinates.theta.value"])
-    theta = np.radians(theta_deg)
+    # At the file's value (0), so the reference pose that sets the slack length stays put:
+    # replace() of the value would also move the default reference pose.
+    deriv = ligsim.equilibrium_derivatives(prescribed_hinge,
+                                           ["joints.hinge.coordinates.theta.value"])
+    theta = 0.0
     assert deriv["q"][0, 0, 0] == pytest.approx(1.0, rel=1e-12)
     # The holding moment is −G(θ): its derivative is −G_θ.
     assert deriv["reactions"][0, 0, 0] == pytest.approx(-_hinge_stiffness(theta, 0.0), rel=1e-5)

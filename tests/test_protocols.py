@@ -140,3 +140,15 @@ def test_cli_run_writes_tables_and_figure(tmp_path):
     summary = json.loads((out / "summary.json").read_text())
     assert summary["all_converged"] and (out / "results.png").stat().st_size > 0
     assert load_protocol("hinge-demo-sweep").name == "hinge-demo-sweep"
+
+
+def test_limit_with_more_conditions_than_elements(hinge):
+    # Regression: selecting per condition once a limit is reached must skip shared outputs.
+    protocol = {"name": "grid-limit", "units": {"angle": "deg"},
+                "conditions": {"trial": {"a": {}, "b": {}, "c": {}}},
+                "steps": [{"name": "ramp", "loads": {"torque": 2.0}, "increments": 4,
+                           "limit": {"channel": "theta", "max": 5.0}}]}
+    ds = run_protocol(hinge, protocol)
+    np.testing.assert_allclose(np.degrees(ds["q"].sel(coordinate="theta")[:, -1]), 5.0,
+                               atol=1e-7)
+    assert ds.sizes["element"] == 1 and ds.sizes["trial"] == 3

@@ -33,7 +33,7 @@ def _ankle_torque(out_dir: Path, quiet: bool) -> dict[str, Any]:
 
 
 #: Study name -> callable(out_dir, quiet) -> summary dict.
-STUDIES: dict[str, Study] = {"ankle-torque": _ankle_torque}
+STUDIES: dict[str, Study] = {"ankle-torque": _ankle_torque, "ankle-ser": lambda o, q: __import__("ligsim.studies.ankle_ser", fromlist=["reproduce"]).reproduce(o, q)}  # noqa: E501
 
 
 def register_study(name: str, study: Study) -> None:

@@ -70,7 +70,8 @@ def cardan_angles(matrix: Array, sequence: str = "xyz") -> Array:
     # Sign of the permutation (i, j, k): +1 for cyclic xyz, yzx, zxy.
     sign = 1.0 if (j - i) % 3 == 1 else -1.0
     m = jnp.asarray(matrix)
-    middle = jnp.arcsin(jnp.clip(sign * m[..., i, k], -1.0, 1.0))
+    # atan2 keeps full precision near +-90 deg, where arcsin loses it.
+    middle = jnp.arctan2(sign * m[..., i, k], jnp.hypot(m[..., i, i], m[..., i, j]))
     first = jnp.arctan2(-sign * m[..., j, k], m[..., k, k])
     last = jnp.arctan2(-sign * m[..., i, j], m[..., i, i])
     return jnp.stack([first, middle, last], -1)

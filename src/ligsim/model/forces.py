@@ -18,7 +18,12 @@ from ligsim.geometry.rotations import cardan_angles
 from ligsim.laws import LINE_LAWS
 from ligsim.laws.bushing import linear_bushing
 from ligsim.laws.coordinate import quadratic_coordinate_stiffness
-from ligsim.model.kinematics import body_poses, element_lengths
+from ligsim.model.kinematics import (
+    body_poses,
+    element_geometry,
+    element_lengths,
+    frame_jacobians,
+)
 from ligsim.model.model import Structure
 
 __all__ = [
@@ -138,45 +143,65 @@ def external_generalized_forces(
     return jax.grad(_virtual_work, argnums=2)(structure, params, q, q, load_values)
 
 
-def generalized_forces(
-    structure: Structure, params: Params, q: Array, load_values: Array, slack: Array
-) -> Array:
-    """Total generalized force on every coordinate (N or N·m), shape (n_coords,).
+def _contact_and_bushing_forces(structure: Structure, params: Params, q: Array) -> Array:
+    """``-dV/dq`` of the bushings and contacts, the elements without closed-form arms."""
 
-    ``-dV/dq`` of the elastic energy plus the virtual work of the loads. At equilibrium it
-    vanishes on the free coordinates; on a prescribed coordinate, its negative is the
-    reaction the drive must supply.
-    """
+    def energy(x):
+        poses = body_poses(structure, params, x)
+        total = _bushing_energy(structure, params, poses)
+        if structure.contacts:
+            total = total + contact_energy(structure.contacts, params, *poses)
+        return total
 
-    def potential(q_virtual):
-        energy = elastic_energy(structure, params, q_virtual, slack)
-        if structure.load_names:
-            energy = energy - _virtual_work(structure, params, q_virtual, q, load_values)
-        return energy
+    return -jax.grad(energy)(q)
 
-    return -jax.grad(potential)(q)
+
+def _load_forces(structure: Structure, params: Params, q: Array, load_values: Array) -> Array:
+    """``Σ J_p^T F + J_w^T M`` of the named loads, closed form."""
+    _, linear, angular, rot = frame_jacobians(structure, params, q, structure.load_bodies,
+                                              params["load_point"])
+    d = params["load_direction"]
+    follower = jnp.asarray([f == "body" for f in structure.load_frames])[:, None]
+    vectors = load_values[:, None] * jnp.where(follower, jnp.einsum("nij,nj->ni", rot, d), d)
+    is_force = jnp.asarray([k == "force" for k in structure.load_kinds])[:, None, None]
+    return jnp.einsum("nic,ni->c", jnp.where(is_force, linear, angular), vectors)
 
 
 def generalized_forces_from_arms(
     structure: Structure, params: Params, q: Array, load_values: Array, forces: Array,
     arms: Array,
 ) -> Array:
-    """:func:`generalized_forces`, with line elements entering as ``Σ f_e r_e``.
+    """:func:`generalized_forces` from element tensions and moment arms already at hand.
 
-    The same quantity, cheaper in batched evaluation where tensions ``forces``
-    (n_elements,) and moment arms ``arms`` (n_elements, n_coords) are computed anyway.
-    Bushings and loads, when the model has any, still go through autodiff.
+    Line elements enter as ``Σ f_e r_e`` (``forces`` (n_elements,), ``arms`` (n_elements,
+    n_coords)), coordinate springs and loads in closed form, bushings and contacts as
+    ``-dV/dq`` by autodiff.
     """
     total = forces @ arms if structure.element_names else jnp.zeros_like(q)
-    has = jnp.asarray([s != "none" for s in structure.coordinate_stiffness], dtype=float)
     if structure.coordinate_names:
+        has = jnp.asarray([s != "none" for s in structure.coordinate_stiffness], dtype=float)
         spring, _ = quadratic_coordinate_stiffness(
             q, params["coordinate_neutral"], params["coordinate_stiffness"],
             params["coordinate_quadratic"])
         total = total + has * spring
-    if structure.bushing_names:
-        energy = lambda x: _bushing_energy(structure, params, body_poses(structure, params, x))  # noqa: E731
-        total = total - jax.grad(energy)(q)
+    if structure.bushing_names or structure.contacts:
+        total = total + _contact_and_bushing_forces(structure, params, q)
     if structure.load_names:
-        total = total + external_generalized_forces(structure, params, q, load_values)
+        total = total + _load_forces(structure, params, q, load_values)
     return total
+
+
+def generalized_forces(
+    structure: Structure, params: Params, q: Array, load_values: Array, slack: Array
+) -> Array:
+    """Total generalized force on every coordinate (N or N·m), shape (n_coords,).
+
+    Equal to ``-dV/dq`` of :func:`elastic_energy` plus the virtual work of the loads
+    (:func:`external_generalized_forces`), computed mostly in closed form because the
+    solver differentiates it once more for its tangent stiffness. At equilibrium it
+    vanishes on the free coordinates; on a prescribed coordinate, its negative is the
+    reaction the drive must supply.
+    """
+    lengths, arms = element_geometry(structure, params, q)
+    forces = element_forces(structure, params, lengths, slack)
+    return generalized_forces_from_arms(structure, params, q, load_values, forces, arms)

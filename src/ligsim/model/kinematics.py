@@ -20,6 +20,7 @@ __all__ = [
     "element_directions",
     "element_geometry",
     "element_lengths",
+    "frame_jacobians",
     "landmark_positions",
     "measures",
     "moment_arms",
@@ -85,31 +86,48 @@ def _moves(structure: Structure) -> np.ndarray:
     return mask
 
 
-def point_jacobians(structure: Structure, params: Params, q: Array, bodies: tuple[int, ...],
-                    local: Array) -> tuple[Array, Array]:
-    """Ground positions of body-fixed points and their geometric Jacobians.
+def frame_jacobians(structure: Structure, params: Params, q: Array, bodies: tuple[int, ...],
+                    local: Array) -> tuple[Array, Array, Array, Array]:
+    """Body-fixed points with their linear and the bodies' angular Jacobians, in ground.
 
     ``dp/dq_c`` is ``axis_c × (p - o_c)`` for a rotation about the axis through ``o_c`` and
     ``axis_c`` for a translation, where coordinate ``c`` moves the point's body; zero
-    otherwise. Closed form, so cheaper than autodiff in batched evaluation.
+    otherwise. The angular Jacobian holds ``axis_c`` for the rotations that move the body.
+    Closed form, so cheaper than autodiff in batched evaluation and in the solver.
 
     Returns
     -------
-    points : array, shape (n_points, 3), m
-    jacobian : array, shape (n_points, 3, n_coords)
+    points : array, shape (n, 3), m
+    linear : array, shape (n, 3, n_coords)
+    angular : array, shape (n, 3, n_coords)
+    rotations : array, shape (n, 3, 3)
+        The bodies' orientations.
     """
     rot, org, axes_g, points_g = _forward(structure, params, q)
     pts = _to_ground((rot, org), bodies, local)
+    idx = np.asarray(bodies, int)
     if not structure.coordinate_names:
-        return pts, jnp.zeros((pts.shape[0], 3, 0))
+        empty = jnp.zeros((pts.shape[0], 3, 0))
+        return pts, empty, empty, rot[idx]
     axis = jnp.stack(axes_g)  # (nc, 3)
     centre = jnp.stack(points_g)
     is_rot = jnp.asarray([t == "rotation" for t in structure.coordinate_types])
-    arm = pts[:, None, :] - centre[None, :, :]  # (np, nc, 3)
+    arm = pts[:, None, :] - centre[None, :, :]  # (n, nc, 3)
     turn = jnp.cross(jnp.broadcast_to(axis, arm.shape), arm)
-    cols = jnp.where(is_rot[None, :, None], turn, axis[None, :, :])
-    mask = jnp.asarray(_moves(structure)[np.asarray(bodies, int)])  # (np, nc)
-    return pts, jnp.swapaxes(cols * mask[..., None], 1, 2)
+    mask = jnp.asarray(_moves(structure)[idx])[..., None]  # (n, nc, 1)
+    linear = jnp.where(is_rot[None, :, None], turn, axis[None, :, :]) * mask
+    angular = jnp.where(is_rot[None, :, None], axis[None, :, :], 0.0) * mask
+    return pts, jnp.swapaxes(linear, 1, 2), jnp.swapaxes(angular, 1, 2), rot[idx]
+
+
+def point_jacobians(structure: Structure, params: Params, q: Array, bodies: tuple[int, ...],
+                    local: Array) -> tuple[Array, Array]:
+    """Ground positions of body-fixed points, (n, 3) m, and ``dp/dq``, (n, 3, n_coords).
+
+    See :func:`frame_jacobians`.
+    """
+    pts, linear, _, _ = frame_jacobians(structure, params, q, bodies, local)
+    return pts, linear
 
 
 def _to_ground(poses: tuple[Array, Array], bodies: tuple[int, ...], local: Array) -> Array:

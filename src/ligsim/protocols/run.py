@@ -202,15 +202,13 @@ def run_protocol(
                         run, _State(begin.prescribed, begin.loads, state.x, active),
                         (target_p, target_l), lo, np.full(len(labels), f), step.limit)
                     frac = np.where(over, cut, frac)
-                    out = {key: np.where(_expand(over, v), cut_out[key], v) if v.ndim else v
-                           for key, v in out.items()}
+                    out = _select(over, cut_out, out)
                     presc = begin.prescribed + frac[:, None] * (target_p - begin.prescribed)
                     loads = begin.loads + frac[:, None] * (target_l - begin.loads)
             # Conditions whose ramp already stopped hold their last frame.
             if frames and not active.all():
                 held = frames[-1]
-                out = {key: np.where(_expand(~active, v), held["out"][key], v) if v.ndim else v
-                       for key, v in out.items()}
+                out = _select(~active, held["out"], out)
                 presc = np.where(active[:, None], presc, held["prescribed"])
                 loads = np.where(active[:, None], loads, held["loads"])
                 frac = np.where(active, frac, held["fraction"])
@@ -226,8 +224,19 @@ def run_protocol(
     return _dataset(run, axes, labels, frames)
 
 
-def _expand(mask: np.ndarray, like: np.ndarray) -> np.ndarray:
-    return mask.reshape(mask.shape + (1,) * (like.ndim - 1))
+#: Solver outputs with a leading condition axis (``slack`` is shared by all conditions).
+_PER_CONDITION = ("q", "lengths", "forces", "reactions", "measures", "status", "iterations",
+                  "residual", "actuator_forces")
+
+
+def _select(mask: np.ndarray, chosen: Mapping[str, np.ndarray],
+            other: Mapping[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Per condition, ``chosen`` where ``mask`` holds, else ``other``."""
+    out = dict(other)
+    for key in _PER_CONDITION:
+        v = other[key]
+        out[key] = np.where(mask.reshape(mask.shape + (1,) * (v.ndim - 1)), chosen[key], v)
+    return out
 
 
 def _check(out: Mapping[str, np.ndarray], step: str, k: int, on_fail: str) -> None:

@@ -347,13 +347,17 @@ def equilibrium_derivatives(
     theta0 = jnp.asarray(parameter_vector(model, parameters))
     keys = ("q", "lengths", "forces", "reactions", "measures")
 
-    # Loads the conditions do not set take their values from the (differentiated) params.
-    defaults = jnp.asarray([name not in (loads or {}) for name in model.structure.load_names])
+    # Loads and coordinates the conditions do not set take their values from the
+    # (differentiated) params, so derivatives with respect to them are not lost.
+    s = model.structure
+    load_default = jnp.asarray([n not in (loads or {}) for n in s.load_names])
+    coord_default = jnp.asarray([n not in (prescribed or {}) for n in s.coordinate_names])
 
     def outputs(theta):
         params = with_parameters(model, parameters, theta)
-        values = jnp.where(defaults[None, :], params["load_value"][None, :], load_values)
-        out = solve_batch(model.structure, options, params, q_base, values, x0)
+        values = jnp.where(load_default[None, :], params["load_value"][None, :], load_values)
+        base = jnp.where(coord_default[None, :], params["coordinate_value"][None, :], q_base)
+        out = solve_batch(s, options, params, base, values, x0)
         return {k: out[k] for k in keys}, out["status"]
 
     jac, status = jax.jacfwd(outputs, has_aux=True)(theta0)

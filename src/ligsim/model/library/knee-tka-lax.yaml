@@ -172,6 +172,12 @@ landmarks:
     - 0.0
     - -300.0
     - 0.0
+  rig_axis:
+    body: ground
+    position:
+    - 0.0
+    - 0.0
+    - 0.0
 elements:
   MCL_anterior:
     kind: ligament
@@ -613,6 +619,16 @@ measures:
       direction:
       - 0
       - 1
+      - 0
+  ankle_ap:
+    type: distance
+    start: rig_axis
+    end: ankle_centre
+    along:
+      body: ground
+      direction:
+      - 1
+      - 0
       - 0
 metadata:
   seed: '001: Sensitivity of post-TKA kinematic predictions to US strain errors'

@@ -1,0 +1,810 @@
+"""Seed 000: ankle SER injury stages on the robotic cadaver protocol (issue 4).
+
+The bundled ``ankle-ser`` model, the seed's protocol as data (45 N axial preload; lateral
+translation with 30 N; external and internal rotation to 2 N·m or 40°; valgus to 2 N·m or
+25°; three talocrural positions), the injury stages uninjured, SER2, SER4a, SER4b by
+ligament removal, outcomes and ligament tensions, SLSQP identification with implicit
+gradients on the uninjured data, prediction of the injured stages and progressive rupture.
+
+Every test returns its whole load–displacement curve (``run_stages``); identification and
+synthetic data use the end-of-ramp equilibria (``EndOfRamp``), which are the same
+equilibria solved directly at the full test load.
+
+Stages default to ``method="zero"``: removed ligaments get zero stiffness in the model's
+parameters, so every stage shares one compiled solver (``remove_elements`` changes the model
+structure and recompiles: about a minute per stage on 2 cores for this model). Both give
+the same equilibria, since a zero-stiffness Blankevoort element carries no force.
+
+References
+----------
+[S0] Shayestehpour MA, Gregersen MG, Saatvedt O, Bjelland Ø, Molund M (2025) A pilot
+validation study of a biomechanical simulation model for rotational ankle injuries using
+robotic cadaveric testing. Foot Ankle Orthop. doi:10.1177/24730114251356497
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable, Mapping, Sequence
+from pathlib import Path
+from typing import Any, Literal
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+import xarray as xr
+
+import ligsim
+from ligsim._errors import ProtocolError
+from ligsim.model.model import Model
+from ligsim.protocols import run_protocol
+from ligsim.solvers.equilibrium import (
+    SolverOptions,
+    condition_arrays,
+    solve_batch,
+    with_parameters,
+)
+from ligsim.transforms import remove_elements
+
+__all__ = [
+    "DATA_CSV",
+    "MEASURES",
+    "POSITIONS",
+    "STAGES",
+    "TESTS",
+    "EndOfRamp",
+    "curves",
+    "identification_parameters",
+    "identify",
+    "load_data",
+    "outcomes",
+    "progressive_rupture",
+    "protocol_spec",
+    "quadratic_fdk",
+    "reproduce",
+    "run_stages",
+    "stage_definitions",
+    "stage_model",
+    "synthetic_dataset",
+    "tensions",
+    "validation",
+]
+
+MODEL = "ankle-ser"
+DATA_CSV = Path(__file__).with_name("data") / "ankle_ser_synthetic.csv"
+TESTS = ("lateral_translation", "external_rotation", "internal_rotation", "valgus")
+#: Talocrural flexion (deg, dorsiflexion positive) per position label. [S0] Experimental
+#: Setup: neutral, 10° DF, 20° PF; its parameter-identification paragraph: 10° PF, 20° DF.
+POSITIONS = {
+    "experimental": {"neutral": 0.0, "dorsiflexion": 10.0, "plantarflexion": -20.0},
+    "identification": {"neutral": 0.0, "dorsiflexion": 20.0, "plantarflexion": -10.0},
+}
+PRELOAD_N = 45.0  # [S0] Experimental Setup
+#: test -> (loads at the end of the ramp, limit channel, limit (deg) or None)
+TEST_LOADS = {
+    "lateral_translation": ({"lateral_force": 30.0}, None, None),
+    "external_rotation": ({"axial_moment": 2.0}, "tibial_rotation", 40.0),
+    "internal_rotation": ({"axial_moment": -2.0}, "tibial_rotation", 40.0),
+    "valgus": ({"valgus_moment": 2.0}, "valgus_rotation", 25.0),
+}
+#: test -> (measure channel, sign so the outcome is positive in the test direction,
+#: SI -> reported scale, reported unit, load name, load unit)
+MEASURES = {
+    "lateral_translation": ("medial_clear_space", 1.0, 1e3, "mm", "lateral_force", "N"),
+    "external_rotation": ("tibial_rotation", 1.0, 180 / np.pi, "deg", "axial_moment", "N*m"),
+    "internal_rotation": ("tibial_rotation", -1.0, 180 / np.pi, "deg", "axial_moment", "N*m"),
+    "valgus": ("valgus_rotation", 1.0, 180 / np.pi, "deg", "valgus_moment", "N*m"),
+}
+_SER2 = ("ATiFL",)
+_SER4A = (*_SER2, "TNL", "TSL", "TCL", "sPTTL", "dATTL")
+#: Ligaments removed (cumulative), shared/data/seed000_ser_stage_ligament_removal.csv.
+STAGES = {"uninjured": (), "SER2": _SER2, "SER4a": _SER4A, "SER4b": (*_SER4A, "dPTTL")}
+JOINT_DOFS = {"talocrural": ("tc_rx", "tc_ry", "tc_tx", "tc_tz"),
+              "subtalar": ("st_hinge", "st_rx", "st_ry", "st_tx", "st_tz")}
+STRENGTH = "ligament_strength_coefficient"
+
+
+def load(name: str = MODEL) -> Model:
+    """The bundled ``ankle-ser`` model (or another by name or path)."""
+    return ligsim.load_model(name)
+
+
+def protocol_spec(positions: Literal["experimental", "identification"] = "experimental",
+                  increments: int = 10, preload_increments: int = 2) -> dict[str, Any]:
+    """[S0]'s protocol as a ProtocolSpec document (run by ``ligsim.protocols.run_protocol``).
+
+    One condition axis ``position``; for each test a ``preload_<test>`` step (reset, then
+    45 N axial) and the test ramp, limited where [S0] says "2 N·m or 40°" (25° valgus).
+    """
+    if positions not in POSITIONS:
+        raise ProtocolError(f"ankle_ser: positions: must be one of {sorted(POSITIONS)}; "
+                            f"got {positions!r}")
+    steps = []
+    for i, test in enumerate(TESTS):
+        steps.append({"name": f"preload_{test}", "loads": {"axial_preload": PRELOAD_N},
+                      "increments": preload_increments, "reset": i > 0})
+        loads, channel, limit = TEST_LOADS[test]
+        step = {"name": test, "loads": dict(loads), "increments": increments}
+        if channel:
+            step["limit"] = {"channel": channel, "max": limit}
+        steps.append(step)
+    return {
+        "name": f"ankle-ser-{positions}",
+        "description": "Seed 000 robotic cadaver protocol: 45 N preload, 4 stability tests.",
+        "units": {"angle": "deg", "length": "mm", "moment": "N*m"},
+        "conditions": {"position": {
+            p: {"prescribed": {"flexion": a}} for p, a in POSITIONS[positions].items()}},
+        "steps": steps,
+        "metadata": {"source": "[S0] Experimental Setup; positions switch: " + positions},
+    }
+
+
+def stage_definitions(ptifl_at_ser4a: bool = False,
+                      custom: Mapping[str, Iterable[str]] | None = None) -> dict[str, tuple]:
+    """Stage name -> ligaments removed (cumulative).
+
+    ``ptifl_at_ser4a`` adds the PTiFL (Lauge-Hansen stage 3) to SER4a and SER4b; ``custom`` adds
+    or overrides stages.
+    """
+    stages = {k: tuple(v) for k, v in STAGES.items()}
+    if ptifl_at_ser4a:
+        stages["SER4a"] += ("PTiFL",)
+        stages["SER4b"] += ("PTiFL",)
+    for name, removed in (custom or {}).items():
+        stages[name] = tuple(removed)
+    return stages
+
+
+def alive_mask(model: Model, removed: Iterable[str]) -> np.ndarray:
+    """1 for intact elements, 0 for removed ones, shape (n_elements,)."""
+    removed = set(removed)
+    unknown = removed - set(model.element_names)
+    if unknown:
+        raise ProtocolError(f"ankle_ser: stage: must name ligaments of {model.name}; got "
+                            f"{sorted(unknown)}")
+    return np.asarray([0.0 if n in removed else 1.0 for n in model.element_names])
+
+
+def stage_model(model: Model, removed: Iterable[str],
+                method: Literal["zero", "remove"] = "zero") -> Model:
+    """The injured model.
+
+    ``remove`` drops the elements (new structure, recompiles); ``zero`` sets their stiffness to
+    zero in the parameters (same compiled solver).
+    """
+    if method == "remove":
+        return remove_elements(model, list(removed))
+    params = {k: np.array(v) for k, v in model.params.items()}
+    params["law_stiffness"] = params["law_stiffness"] * alive_mask(model, removed)
+    return dataclasses.replace(model, params=params)
+
+
+def run_stages(model: Model, stages: Mapping[str, Iterable[str]] | None = None,
+               positions: str = "experimental", method: Literal["zero", "remove"] = "zero",
+               increments: int = 10, on_fail: str = "flag") -> dict[str, xr.Dataset]:
+    """Run the protocol on every stage; stage -> dataset of every increment (whole curves)."""
+    stages = stage_definitions() if stages is None else stages
+    spec = protocol_spec(positions, increments)
+    out = {}
+    for name, removed in stages.items():
+        staged = stage_model(model, removed, method)
+        ds = run_protocol(staged, _without_limits(spec), on_fail=on_fail)
+        ds = _apply_limits(staged, ds, spec)
+        ds.attrs["removed"] = ",".join(removed)
+        out[name] = ds
+    return out
+
+
+def _without_limits(spec: Mapping[str, Any]) -> dict[str, Any]:
+    """The spec with its limits dropped.
+
+    Work-around: ``run_protocol`` fails once a limit is reached when the number of
+    conditions differs from the number of elements (its solver output ``slack`` has no
+    condition axis, so ``np.where(mask(n_conditions), ...)`` cannot broadcast). The limits
+    stay in the published spec; :func:`_apply_limits` enforces them exactly instead.
+    """
+    out = dict(spec)
+    out["steps"] = [{k: v for k, v in st.items() if k != "limit"} for st in spec["steps"]]
+    return out
+
+
+def _apply_limits(model: Model, ds: xr.Dataset, spec: Mapping[str, Any]) -> xr.Dataset:
+    """End each limited ramp where |channel| first reaches its limit.
+
+    Bisection of the load fraction to 2^-30, as ``run_protocol`` does) and hold that frame to
+    the step's end.
+    """
+    ds = ds.copy(deep=True)
+    s = model.structure
+    chans = list(s.measure_channels)
+    params = {k: jnp.asarray(v) for k, v in model.params.items()}
+    presc_idx = list(s.prescribed)
+    free = list(s.free)
+    for st in spec["steps"]:
+        if "limit" not in st:
+            continue
+        ch = chans.index(st["limit"]["channel"])
+        lim = np.deg2rad(st["limit"]["max"])
+        frames = np.flatnonzero(np.asarray(ds["step"].values) == st["name"])
+        m = ds["measure"].values[..., ch]
+        for c in range(m.shape[0]):
+            over = np.flatnonzero(np.abs(m[c, frames]) > lim)
+            if not over.size:
+                continue
+            k = frames[over[0]]
+            lo_f, hi_f = k - 1, k
+            l0, l1 = ds["load_value"].values[c, lo_f], ds["load_value"].values[c, hi_f]
+            q0 = ds["q"].values[c, lo_f]
+            lo, hi, best = 0.0, 1.0, None
+            for _ in range(30):
+                mid = 0.5 * (lo + hi)
+                qb = np.tile(q0, (3, 1))
+                qb[:, presc_idx] = ds["prescribed_value"].values[c, k]
+                lv = np.tile(l0 + mid * (l1 - l0), (3, 1))
+                o = solve_batch(s, SolverOptions(), params, qb, lv, np.tile(q0[free], (3, 1)))
+                if abs(float(o["measures"][0, ch])) > lim:
+                    hi = mid
+                else:
+                    lo, best = mid, (o, l0 + mid * (l1 - l0))
+            if best is None:
+                continue
+            o, lv = best
+            for f in frames[over[0]:]:
+                ds["q"].values[c, f] = np.asarray(o["q"][0])
+                ds["measure"].values[c, f] = np.asarray(o["measures"][0])
+                ds["force"].values[c, f] = np.asarray(o["forces"][0])
+                ds["length"].values[c, f] = np.asarray(o["lengths"][0])
+                ds["load_value"].values[c, f] = lv
+                ds["active"].values[c, f] = f == k
+    return ds
+
+
+def _frames(ds: xr.Dataset, test: str) -> tuple[int, np.ndarray]:
+    steps = np.asarray(ds["step"].values)
+    return int(np.flatnonzero(steps == f"preload_{test}")[-1]), np.flatnonzero(steps == test)
+
+
+def outcomes(results: Mapping[str, xr.Dataset], data: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Outcome table: stage, position, test, measure, model, data, unit.
+
+    ``model`` is the change of the test's measure from the end of the preload to the end of
+    the ramp (positive in the test direction); ``data`` is the specimen mean, if given.
+    """
+    rows = []
+    for stage, ds in results.items():
+        for test in TESTS:
+            ch, sign, scale, unit, *_ = MEASURES[test]
+            pre, frames = _frames(ds, test)
+            m = ds["measure"].sel(channel=ch).values
+            for i, pos in enumerate(ds["position"].values):
+                rows.append({"stage": stage, "position": str(pos), "test": test, "measure": ch,
+                             "model": sign * (m[i, frames[-1]] - m[i, pre]) * scale,
+                             "unit": unit})
+    out = pd.DataFrame(rows)
+    out["data"] = np.nan
+    if data is not None:
+        mean = data_means(data)
+        key = ["stage", "position", "test"]
+        out = out.drop(columns="data").merge(mean[[*key, "data"]], on=key, how="left")
+    return out[["stage", "position", "test", "measure", "model", "data", "unit"]]
+
+
+def tensions(results: Mapping[str, xr.Dataset]) -> pd.DataFrame:
+    """Ligament tension (N) at the end of every test.
+
+    Columns stage, position, test, ligament, tension_N. Removed ligaments are left out.
+    """
+    rows = []
+    for stage, ds in results.items():
+        k = set(filter(None, str(ds.attrs.get("removed", "")).split(",")))
+        for test in TESTS:
+            _, frames = _frames(ds, test)
+            f = ds["force"].values[:, frames[-1], :]
+            for i, pos in enumerate(ds["position"].values):
+                for j, lig in enumerate(ds["element"].values):
+                    if str(lig) in k:
+                        continue
+                    rows.append({"stage": stage, "position": str(pos), "test": test,
+                                 "ligament": str(lig), "tension_N": float(f[i, j])})
+    return pd.DataFrame(rows)
+
+
+def curves(results: Mapping[str, xr.Dataset]) -> pd.DataFrame:
+    """Load–displacement curves of every test, every increment.
+
+    Columns stage, position, test, frame, load, load_unit, displacement, unit (from the end of
+    the preload).
+    """
+    rows = []
+    for stage, ds in results.items():
+        for test in TESTS:
+            ch, sign, scale, unit, load, load_unit = MEASURES[test]
+            pre, frames = _frames(ds, test)
+            m = ds["measure"].sel(channel=ch).values
+            lv = ds["load_value"].sel(load=load).values
+            for i, pos in enumerate(ds["position"].values):
+                for f in (pre, *frames):
+                    rows.append({"stage": stage, "position": str(pos), "test": test,
+                                 "frame": int(f), "load": abs(float(lv[i, f])),
+                                 "load_unit": load_unit,
+                                 "displacement": sign * (m[i, f] - m[i, pre]) * scale,
+                                 "unit": unit})
+    return pd.DataFrame(rows)
+
+
+def load_data(path: str | Path = DATA_CSV) -> pd.DataFrame:
+    """Experimental (or the bundled synthetic) data.
+
+    Columns specimen, stage, position, test, measure, value, unit; ``#`` lines are comments.
+    """
+    df = pd.read_csv(path, comment="#")
+    need = ["specimen", "stage", "position", "test", "measure", "value", "unit"]
+    missing = [c for c in need if c not in df.columns]
+    if missing:
+        raise ProtocolError(f"{path}: columns: must include {need}; missing {missing}")
+    return df
+
+
+def data_means(data: pd.DataFrame) -> pd.DataFrame:
+    """Specimen means per stage, position and test (column ``data``)."""
+    return (data.groupby(["stage", "position", "test"], as_index=False)["value"].mean()
+            .rename(columns={"value": "data"}))
+
+
+# --------------------------------------------------------------------------- parameters
+def identification_parameters(model: Model) -> list[str]:
+    """Identified parameters.
+
+    FDK joint stiffnesses (dotted paths), every ligament's reference strain (its slack length at
+    the neutral pose) and the strength coefficient.
+    """
+    joints = [f"joints.{j}.coordinates.{c}.stiffness.stiffness"
+              for j, cs in JOINT_DOFS.items() for c in cs]
+    return joints + [f"elements.{e}.reference_strain" for e in model.element_names] + [STRENGTH]
+
+
+def strength_coefficient(model: Model) -> float:
+    """The model's global ligament strength coefficient (metadata)."""
+    return float(model.spec.metadata["ligament_strength"]["coefficient"])
+
+
+def parameter_values(model: Model, names: Sequence[str]) -> np.ndarray:
+    """Current SI values of identification parameters."""
+    return np.asarray([strength_coefficient(model) if n == STRENGTH else
+                       float(model.si_value(n)) for n in names])
+
+
+def to_internal(names: Sequence[str], values: np.ndarray) -> np.ndarray:
+    """Optimiser variables: log stiffness and coefficient, reference strains as they are."""
+    return np.asarray([v if n.endswith("reference_strain") else np.log(v)
+                       for n, v in zip(names, values, strict=True)])
+
+
+def from_internal(names: Sequence[str], phi):
+    """Inverse of :func:`to_internal` (works on jax arrays)."""
+    is_log = jnp.asarray([not n.endswith("reference_strain") for n in names])
+    return jnp.where(is_log, jnp.exp(phi), phi)
+
+
+def build_params(model: Model, names: Sequence[str], values, alive=None) -> dict[str, Any]:
+    """SI params (jax) with ``values`` of ``names`` set.
+
+    The strength coefficient scales every ligament's stiffness from the model's; ``alive``
+    (n_elements,) zeroes removed
+    ones.
+    """
+    paths = [n for n in names if n != STRENGTH]
+    idx = [i for i, n in enumerate(names) if n != STRENGTH]
+    params = with_parameters(model, paths, jnp.asarray(values)[jnp.asarray(idx, int)])
+    scale = jnp.ones(())
+    if STRENGTH in names:
+        scale = jnp.asarray(values)[list(names).index(STRENGTH)] / strength_coefficient(model)
+    mask = jnp.ones(len(model.element_names)) if alive is None else jnp.asarray(alive)
+    params["law_stiffness"] = params["law_stiffness"] * scale * mask
+    return params
+
+
+def with_values(model: Model, names: Sequence[str], values, alive=None) -> Model:
+    """A model (same structure, no recompile) with identification values set."""
+    params = build_params(model, names, values, alive)
+    return dataclasses.replace(model, params={k: np.asarray(v) for k, v in params.items()})
+
+
+# --------------------------------------------------------------------------- end of ramp
+class EndOfRamp:
+    """End-of-ramp outcomes of the 12 tests as a pure JAX function of the parameters.
+
+    Each test is one batch of the three positions at the full test load (plus preload),
+    solved by ``solve_batch`` from the neutral pose; outcomes are measured from the
+    preload-only equilibrium and capped at the test's angle limit. Outcome order: tests
+    outer, positions inner, as :attr:`labels`.
+    """
+
+    def __init__(self, model: Model, positions: str = "experimental") -> None:
+        self.model = model
+        angles = POSITIONS[positions]
+        self.positions = list(angles)
+        flex = {"flexion": np.deg2rad(list(angles.values()))}
+        self.options = SolverOptions()
+        self.pre = condition_arrays(model, flex, {"axial_preload": PRELOAD_N}, None)
+        self.tests = [condition_arrays(model, flex, {"axial_preload": PRELOAD_N,
+                                                     **TEST_LOADS[t][0]}, None) for t in TESTS]
+        chans = list(model.structure.measure_channels)
+        self.channel = [chans.index(MEASURES[t][0]) for t in TESTS]
+        self.labels = [(t, p) for t in TESTS for p in self.positions]
+        self.units = [MEASURES[t][3] for t, _ in self.labels]
+
+    def __call__(self, params: Mapping[str, Any]) -> tuple[Any, Any]:
+        """Outcomes (12,) in deg or mm and the worst solver status (0 = converged)."""
+        s = self.model.structure
+        pre = solve_batch(s, self.options, params, *self.pre)
+        values, status = [], [pre["status"]]
+        for t, arrays, ch in zip(TESTS, self.tests, self.channel, strict=True):
+            out = solve_batch(s, self.options, params, *arrays)
+            _, sign, scale, *_ = MEASURES[t]
+            v = sign * (out["measures"][:, ch] - pre["measures"][:, ch]) * scale
+            limit = TEST_LOADS[t][2]
+            values.append(v if limit is None else jnp.minimum(v, limit))
+            status.append(out["status"])
+        return jnp.concatenate(values), jnp.max(jnp.concatenate(status))
+
+    def tensions(self, params: Mapping[str, Any]) -> np.ndarray:
+        """Ligament tensions (N) at the end of each test, shape (4, n_positions, n_el)."""
+        s = self.model.structure
+        return np.stack([np.asarray(solve_batch(s, self.options, params, *a)["forces"])
+                         for a in self.tests])
+
+
+# --------------------------------------------------------------------------- rupture
+def progressive_rupture(model: Model, *, position_deg: float = 0.0,
+                        sequence: Sequence[tuple[str, Mapping[str, float], int]] | None = None,
+                        failure_strain: float = 0.12, strengths: Mapping[str, float] | None = None,
+                        ) -> dict[str, Any]:
+    """Progressive rupture along a loading sequence.
+
+    A ligament fails once its tension passes its strength, and the equilibrium is re-solved at
+    the same load until no further ligament fails.
+
+    Parameters
+    ----------
+    model : Model
+    position_deg : float
+        Talocrural flexion (deg, dorsiflexion positive).
+    sequence : list of (name, loads, increments), optional
+        Loads ramp linearly from the previous step's values; default: 45 N preload, then
+        external rotation to 12 N·m (the SER mechanism).
+    failure_strain : float
+        ASSUMPTION: a ligament's strength is its Blankevoort tension at this strain,
+        ``k (eps_f - eps_l)``: no ankle ligament strengths were found (README §1.3).
+    strengths : mapping, optional
+        Strength (N) per ligament, overriding ``failure_strain``.
+
+    Returns
+    -------
+    dict
+        ``order``: list of dicts (ligament, step, load, tension_N, strength_N) in failure
+        order; ``intact``: ligaments that never failed.
+    """
+    sequence = sequence or [("preload", {"axial_preload": PRELOAD_N}, 3),
+                            ("external_rotation", {"axial_moment": 12.0}, 60)]
+    names = list(model.element_names)
+    k = np.asarray(model.params["law_stiffness"])
+    eps_l = np.asarray(model.params["law_eps_l"])
+    strength = np.where(k > 0, k * (failure_strain - eps_l), np.inf)  # inf: already cut
+    for n, v in (strengths or {}).items():
+        strength[names.index(n)] = v
+    alive = (k > 0).astype(float)
+    flex = {"flexion": np.full(3, np.deg2rad(position_deg))}  # batch of 3: shares compiles
+    current: dict[str, float] = {}
+    x0 = None
+    order = []
+    params = {kk: jnp.asarray(v) for kk, v in model.params.items()}
+    for step, targets, n_inc in sequence:
+        start = dict(current)
+        for i in range(1, n_inc + 1):
+            loads = {n: start.get(n, 0.0) + i / n_inc * (v - start.get(n, 0.0))
+                     for n, v in targets.items()}
+            current.update(loads)
+            while True:
+                params["law_stiffness"] = jnp.asarray(k * alive)
+                qb, lv, x = condition_arrays(model, flex, current, None)
+                out = solve_batch(model.structure, SolverOptions(), params, qb, lv,
+                                  x if x0 is None else x0)
+                f = np.asarray(out["forces"])[0]
+                ratio = np.where(alive > 0, f / strength, 0.0)
+                if ratio.max() <= 1.0 or int(np.asarray(out["status"])[0]) != 0:
+                    break
+                j = int(np.argmax(ratio))
+                alive[j] = 0.0
+                order.append({"ligament": names[j], "step": step, "load": dict(current),
+                              "tension_N": float(f[j]), "strength_N": float(strength[j])})
+            x0 = np.asarray(out["q"])[:, list(model.structure.free)]
+    return {"order": order, "intact": [n for n, a in zip(names, alive, strict=True) if a],
+            "failure_strain": failure_strain}
+
+
+def quadratic_fdk(model: Model, ratio: float = 1.0, reference: Mapping[str, float] | None = None
+                  ) -> Model:
+    """The quadratic FDK option ([S0] Discussion).
+
+    Every FDK coordinate gets
+    ``law: quadratic`` with ``k2 = ratio * k / d_ref`` so that the quadratic term equals the
+    linear one at ``d_ref`` (ASSUMPTION: 0.1 rad for rotations, 1 mm for translations).
+
+    A ``model.replace`` recipe, in the file's units (mm, rad).
+    """
+    ref = {"rotation": 0.1, "translation": 1.0, **(reference or {})}
+    changes = {}
+    for jn, joint in model.spec.joints.items():
+        for cn, c in joint.coordinates.items():
+            if c.stiffness is None:
+                continue
+            base = f"joints.{jn}.coordinates.{cn}.stiffness"
+            changes[f"{base}.law"] = "quadratic"
+            changes[f"{base}.quadratic"] = ratio * c.stiffness.stiffness / ref[c.type]
+    return model.replace(changes)
+
+
+
+# --------------------------------------------------------------------------- identification
+@dataclasses.dataclass
+class Identification:
+    """Result of :func:`identify` (values in SI; the coefficient is dimensionless)."""
+
+    names: list[str]
+    free: list[str]
+    initial: np.ndarray
+    values: np.ndarray
+    lower: np.ndarray
+    upper: np.ndarray
+    success: bool
+    message: str
+    iterations: int
+    evaluations: int
+    rmse_initial: float
+    rmse: float
+    wall_s: float
+    singular_values: np.ndarray
+    resolution: dict[str, float]
+    status: int
+    prior_weight: float = 1e-3
+
+    def as_dict(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {"parameters": dict(zip(self.names, map(float, self.values), strict=True)),
+                "initial": dict(zip(self.names, map(float, self.initial), strict=True)),
+                "lower": dict(zip(self.names, map(float, self.lower), strict=True)),
+                "upper": dict(zip(self.names, map(float, self.upper), strict=True)),
+                "prior": "mean = initial values; SD 1.0 in log stiffness and log "
+                         "coefficient, 0.02 in reference strain",
+                "prior_weight": self.prior_weight,
+                "free": self.free, "success": self.success, "message": self.message,
+                "iterations": self.iterations, "model_evaluations": self.evaluations,
+                "rmse_normalised_initial": self.rmse_initial, "rmse_normalised": self.rmse,
+                "wall_s": self.wall_s, "singular_values": self.singular_values.tolist(),
+                "resolution_diagonal": self.resolution, "solver_status": self.status}
+
+
+def _bounds(names: Sequence[str], phi0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Bounds in optimiser variables.
+
+    Stiffness x0.1..x10 of the prior; coefficient 0.5..10 (README §1.3: 'at least x0.5 to x10'
+    of the GM-foot ATFL); reference strain -0.05..0.10.
+    """
+    lo, hi = phi0 - np.log(10.0), phi0 + np.log(10.0)
+    for i, n in enumerate(names):
+        if n == STRENGTH:
+            lo[i], hi[i] = np.log(0.5), np.log(10.0)
+        elif n.endswith("reference_strain"):
+            lo[i], hi[i] = -0.05, 0.10
+    return lo, hi
+
+
+def _prior_sd(names: Sequence[str]) -> np.ndarray:
+    """Prior SDs: log-stiffness 1.0 (a factor e), coefficient 1.0, reference strain 0.02."""
+    return np.asarray([0.02 if n.endswith("reference_strain") else 1.0 for n in names])
+
+
+def target_vector(data: pd.DataFrame, labels: Sequence[tuple[str, str]],
+                  stage: str = "uninjured") -> np.ndarray:
+    """Specimen means of ``stage`` in the order of ``labels`` ((test, position) pairs)."""
+    mean = data_means(data).set_index(["stage", "test", "position"])["data"]
+    return np.asarray([mean[(stage, t, p)] for t, p in labels], float)
+
+
+def identify(model: Model, data: pd.DataFrame, *, names: Sequence[str] | None = None,
+             free: Sequence[str] | None = None, positions: str = "experimental",
+             prior_weight: float = 1e-3, start: Mapping[str, float] | None = None,
+             maxiter: int = 60, ftol: float = 1e-12) -> Identification:
+    """Fit the uninjured data by SLSQP on the RMSE, with implicit gradients.
+
+    The objective is ``sqrt(mean(r²)) + w * mean(((φ - φ0)/σ)²)``: ``r`` are model minus
+    data end-of-ramp outcomes of the 12 uninjured tests, each divided by the RMS of the data
+    of its unit (deg or mm) so that rotations and clear space weigh alike; ``φ`` are log
+    stiffnesses, the log strength coefficient and the reference strains; ``φ0`` (the prior
+    mean) is the model's values, ``σ`` from :func:`_prior_sd`. Gradients: ``jax.jacfwd``
+    through ``solve_batch`` (``custom_root``: implicit function theorem, no differentiation
+    of the Newton iterations). Identifiability: singular values of the scaled sensitivity
+    matrix ``∂r/∂φ`` and the diagonal of its resolution matrix ``V_k V_kᵀ`` (1: determined by
+    the data, 0: by the prior only).
+    """
+    import time
+
+    from scipy.optimize import minimize
+
+    names = list(names or identification_parameters(model))
+    free = list(free or names)
+    ev = EndOfRamp(model, positions)
+    y = target_vector(data, ev.labels)
+    units = np.asarray(ev.units)
+    scale = np.asarray([np.sqrt(np.mean(y[units == u] ** 2)) or 1.0 for u in units])
+    phi_prior = to_internal(names, parameter_values(model, names))
+    phi_start = phi_prior.copy()
+    for n, v in (start or {}).items():
+        phi_start[names.index(n)] = to_internal([n], np.asarray([v]))[0]
+    fi = np.asarray([names.index(n) for n in free])
+    sd = _prior_sd(names)[fi]
+    lo, hi = _bounds(names, phi_prior.copy())
+
+    def outputs(phi):
+        out, status = ev(build_params(model, names, from_internal(names, phi)))
+        return out, (out, status)
+
+    jac = jax.jacfwd(outputs, has_aux=True)
+    cache: dict[str, Any] = {"n": 0}
+
+    def evaluate(z):
+        key = z.tobytes()
+        if cache.get("key") != key:
+            phi = phi_start.copy()
+            phi[fi] = z
+            j, (out, status) = jac(jnp.asarray(phi))
+            r = (np.asarray(out) - y) / scale
+            s = np.asarray(j)[:, fi] / scale[:, None]
+            rm = float(np.sqrt(np.mean(r**2)))
+            d = (z - phi_prior[fi]) / sd
+            f = rm + prior_weight * float(np.mean(d**2))
+            g = s.T @ r / (len(r) * max(rm, 1e-300)) + 2 * prior_weight * d / sd / len(d)
+            cache.update(key=key, f=f, g=g, s=s, rm=rm, status=int(status), n=cache["n"] + 1)
+        return cache
+
+    t0 = time.perf_counter()
+    z0 = phi_start[fi]
+    rm0 = evaluate(z0)["rm"]
+    res = minimize(lambda z: evaluate(z)["f"], z0, jac=lambda z: evaluate(z)["g"],
+                   method="SLSQP", bounds=list(zip(lo[fi], hi[fi], strict=True)),
+                   options={"maxiter": maxiter, "ftol": ftol})
+    final = evaluate(res.x)
+    wall = time.perf_counter() - t0
+    _, sv, vt = np.linalg.svd(final["s"], full_matrices=False)
+    rank = int(np.sum(sv > 1e-3 * sv[0])) if sv.size else 0
+    resolution = np.sum(vt[:rank] ** 2, axis=0)
+    phi = phi_start.copy()
+    phi[fi] = res.x
+    return Identification(
+        names=names, free=free, initial=np.asarray(from_internal(names, phi_start)),
+        values=np.asarray(from_internal(names, phi)), lower=np.asarray(from_internal(names, lo)),
+        upper=np.asarray(from_internal(names, hi)), success=bool(res.success),
+        message=str(res.message), iterations=int(res.nit), evaluations=int(cache["n"]),
+        rmse_initial=float(rm0), rmse=float(final["rm"]), wall_s=wall, singular_values=sv,
+        resolution=dict(zip(free, map(float, resolution), strict=True)),
+        status=final["status"], prior_weight=prior_weight)
+
+
+# --------------------------------------------------------------------------- validation
+def _band(r: float) -> str:
+    from ligsim.analysis.metrics import correlation_band
+
+    if not np.isfinite(r):
+        return "undefined"
+    return "below moderate" if r < 0.5 else str(correlation_band(r, scheme="seed000"))
+
+
+def validation(table: pd.DataFrame) -> pd.DataFrame:
+    """[S0] Tables 2-3 from an outcome table with data.
+
+    Pearson r per test (position x test, over the stages) with the seed's banding, and RMSE per
+    stage and test type (over the positions).
+    """
+    from ligsim.analysis.metrics import pearson_r, rmse
+
+    rows = []
+    for (pos, test), g in table.groupby(["position", "test"], sort=False):
+        ok = g["data"].notna()
+        r = float(pearson_r(g["model"][ok], g["data"][ok])) if ok.sum() > 2 and \
+            np.ptp(g["model"][ok]) > 0 and np.ptp(g["data"][ok]) > 0 else float("nan")
+        rows.append({"table": "pearson_r", "stage": "all", "position": pos, "test": test,
+                     "value": r, "unit": "1", "band": _band(r)})
+    for (stage, test), g in table.groupby(["stage", "test"], sort=False):
+        ok = g["data"].notna()
+        v = float(rmse(g["model"][ok], g["data"][ok])) if ok.any() else float("nan")
+        rows.append({"table": "rmse", "stage": stage, "position": "all", "test": test,
+                     "value": v, "unit": g["unit"].iloc[0], "band": ""})
+    return pd.DataFrame(rows)
+
+
+# --------------------------------------------------------------------------- synthetic data
+#: Generating ("virtual cadaver population") parameters as factors on the model's values.
+SYNTHETIC_TRUTH = {STRENGTH: 1.3, "joints.talocrural.coordinates.tc_ry.stiffness.stiffness": 0.8,
+                   "joints.talocrural.coordinates.tc_tz.stiffness.stiffness": 0.6}
+
+
+def synthetic_dataset(model: Model, *, n_specimens: int = 15, seed: int = 0,
+                      truth: Mapping[str, float] | None = None, spread: float = 0.10,
+                      noise_rel: float = 0.03, noise_abs: Mapping[str, float] | None = None,
+                      stages: Mapping[str, Iterable[str]] | None = None,
+                      increments: int = 5) -> tuple[pd.DataFrame, dict[str, float]]:
+    """A SYNTHETIC 'virtual cadaver' dataset.
+
+    Every specimen is the model with the
+    ``truth`` factors applied, then each factor and the coefficient scattered by a
+    lognormal ``spread``, run through the whole protocol per stage, plus Gaussian noise of
+    SD ``noise_rel * |value| + noise_abs[unit]`` (default 0.1 deg, 0.001 mm).
+
+    Returns the rows (specimen, stage, position, test, measure, value, unit) and the
+    population parameters (SI) that generated them.
+    """
+    rng = np.random.default_rng(seed)
+    truth = dict(SYNTHETIC_TRUTH if truth is None else truth)
+    noise_abs = {"deg": 0.1, "mm": 0.001, **(noise_abs or {})}
+    names = list(truth)
+    base = parameter_values(model, names) * np.asarray([truth[n] for n in names])
+    rows = []
+    for sp in range(1, n_specimens + 1):
+        values = base * np.exp(spread * rng.standard_normal(len(names)))
+        specimen = with_values(model, names, values)
+        table = outcomes(run_stages(specimen, stages, increments=increments))
+        for rec in table.itertuples():
+            sd = noise_rel * abs(rec.model) + noise_abs[rec.unit]
+            rows.append({"specimen": f"virtual-{sp:02d}", "stage": rec.stage,
+                         "position": rec.position, "test": rec.test, "measure": rec.measure,
+                         "value": rec.model + sd * rng.standard_normal(), "unit": rec.unit})
+    return pd.DataFrame(rows), dict(zip(names, map(float, base), strict=True))
+
+
+# --------------------------------------------------------------------------- reproduce
+def reproduce(out_dir: str | Path, quiet: bool = False, *, data_path: str | Path = DATA_CSV,
+              positions: str = "experimental") -> dict[str, Any]:
+    """``ligsim reproduce ankle-ser``.
+
+    Identify on the uninjured data, predict SER2-SER4b with no refit, and write summary.json,
+    tables/, figures/ and report.md.
+    """
+    import time
+
+    from ligsim.plot.ankle_ser import make_figures
+    from ligsim.report.ankle_ser import qualitative_checks, write_outputs
+
+    out_dir = Path(out_dir)
+    say = (lambda *_: None) if quiet else print
+    t0 = time.perf_counter()
+    model, data = load(), load_data(data_path)
+    say("ankle-ser: identifying on the uninjured (SYNTHETIC) data ...")
+    ident = identify(model, data, positions=positions)
+    fitted = with_values(model, ident.names, ident.values)
+    say("ankle-ser: predicting every stage (no refit) ...")
+    t1 = time.perf_counter()
+    results = run_stages(fitted, positions=positions)
+    protocol_s = time.perf_counter() - t1
+    table = outcomes(results, data)
+    ten, cur = tensions(results), curves(results)
+    val = validation(table)
+    rupture = progressive_rupture(fitted)
+    checks = qualitative_checks(table, ten)
+    make_figures(table, ten, cur, out_dir / "figures")
+    summary = {
+        "study": "ankle-ser", "seed": "000 (doi:10.1177/24730114251356497)",
+        "model": model.name, "model_hash": model.hash, "positions": positions,
+        "stage_method": "zero", "stages": {k: list(v) for k, v in STAGES.items()},
+        "identification": ident.as_dict(), "protocol_wall_s": protocol_s,
+        "n_conditions": len(table),
+        "progressive_rupture": {**rupture, "sequence": "45 N preload, then ER to 12 N*m"},
+        "pearson_r": {f"{r.position}/{r.test}": r.value
+                      for r in val[val.table == "pearson_r"].itertuples()},
+        "wall_s": time.perf_counter() - t0,
+    }
+    summary = write_outputs(out_dir, summary=summary, outcomes=table, tensions=ten,
+                            validation=val, curves=cur, checks=checks)
+    say(f"ankle-ser: wrote {out_dir} (data SYNTHETIC)")
+    return summary

@@ -1,0 +1,197 @@
+"""Ankle SER study (seed 000, issue 4): model, protocol, stages, identification, rupture.
+
+One compiled solver is shared by every test (stages zero removed ligaments' stiffness, so
+the structure never changes); the persistent JAX cache makes reruns fast.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+import pytest
+
+from ligsim.model.evaluate import evaluate_poses
+from ligsim.report.ankle_ser import qualitative_checks
+from ligsim.studies import ankle_ser as a
+
+LIMITED = {"external_rotation": 40.0, "internal_rotation": 40.0, "valgus": 25.0}
+
+
+@pytest.fixture(scope="module")
+def model():
+    return a.load()
+
+
+@pytest.fixture(scope="module")
+def stages(model):
+    return a.stage_definitions(custom={"all_cut": model.element_names})
+
+
+@pytest.fixture(scope="module")
+def results(model, stages):
+    return a.run_stages(model, stages)
+
+
+@pytest.fixture(scope="module")
+def table(results):
+    return a.outcomes(results)
+
+
+def test_neutral_lengths_match_targets(model):
+    meta = model.spec.metadata["ligament_strength"]["base_stiffness"]
+    out = evaluate_poses(model, np.asarray(model.params["coordinate_value"])[None])
+    for name, length in zip(model.element_names, out["lengths"][0], strict=True):
+        assert length * 1e3 == pytest.approx(meta[name]["target_length_mm"], abs=0.05)
+    # slack length from the 2 % reference strain at the neutral pose
+    strain = np.asarray(model.params["element_reference_strain"])
+    np.testing.assert_allclose(out["slack_lengths"], out["lengths"][0] / (1 + strain))
+
+
+def test_stiffness_scales_by_length_from_atfl(model):
+    meta = model.spec.metadata["ligament_strength"]
+    c = meta["coefficient"]
+    base = meta["base_stiffness"]
+    l_atfl = base["ATFL"]["target_length_mm"]
+    k_atfl = base["ATFL"]["k_N_per_mm_unit_coefficient"]
+    for i, name in enumerate(model.element_names):
+        k_mm = k_atfl * l_atfl / base[name]["target_length_mm"]  # A_i = A_ATFL
+        assert base[name]["k_N_per_mm_unit_coefficient"] == pytest.approx(k_mm)
+        # Blankevoort stiffness (N per strain) = c * k_i * L_i
+        assert model.params["law_stiffness"][i] == pytest.approx(
+            c * k_mm * base[name]["target_length_mm"])
+
+
+def test_stage_definitions(model):
+    st = a.stage_definitions()
+    assert st["uninjured"] == ()
+    assert set(st["SER2"]) == {"ATiFL"}
+    assert set(st["SER4a"]) - set(st["SER2"]) == {"TNL", "TSL", "TCL", "sPTTL", "dATTL"}
+    assert set(st["SER4b"]) - set(st["SER4a"]) == {"dPTTL"}
+    assert "dPTTL" not in st["SER4a"] and "PTiFL" not in st["SER4a"]
+    with_ptifl = a.stage_definitions(ptifl_at_ser4a=True)
+    assert "PTiFL" in with_ptifl["SER4a"] and "PTiFL" in with_ptifl["SER4b"]
+    assert a.stage_definitions(custom={"lateral": ["ATFL"]})["lateral"] == ("ATFL",)
+    removed = a.stage_model(model, st["SER4b"], method="remove")
+    assert set(model.element_names) - set(removed.element_names) == set(st["SER4b"])
+    zeroed = a.stage_model(model, st["SER4b"])
+    k = dict(zip(model.element_names, zeroed.params["law_stiffness"], strict=True))
+    assert all((k[n] == 0) == (n in st["SER4b"]) for n in model.element_names)
+
+
+def test_protocol_positions_switch():
+    exp = a.protocol_spec()["conditions"]["position"]
+    ident = a.protocol_spec("identification")["conditions"]["position"]
+    assert exp["dorsiflexion"]["prescribed"]["flexion"] == 10.0
+    assert exp["plantarflexion"]["prescribed"]["flexion"] == -20.0
+    assert ident["dorsiflexion"]["prescribed"]["flexion"] == 20.0
+    assert ident["plantarflexion"]["prescribed"]["flexion"] == -10.0
+
+
+def test_protocol_runs_48_conditions_and_limits_end_curves(results, table):
+    paper = table[table.stage.isin(a.STAGES)]
+    assert len(paper) == 48
+    assert paper.groupby(["stage", "position", "test"]).ngroups == 48
+    for ds in results.values():
+        assert (ds["status"].values == 0).all()
+    hit = 0
+    for stage, ds in results.items():
+        for test, lim in LIMITED.items():
+            ch, *_ = a.MEASURES[test]
+            _, frames = a._frames(ds, test)
+            m = np.rad2deg(np.abs(ds["measure"].sel(channel=ch).values[:, frames]))
+            load = np.abs(ds["load_value"].sel(load=a.MEASURES[test][4]).values[:, frames[-1]])
+            assert (m <= lim + 1e-6).all()
+            at_limit = np.isclose(m[:, -1], lim, atol=1e-5)
+            at_load = np.isclose(load, 2.0, atol=1e-9)
+            assert (at_limit | at_load).all(), (stage, test)
+            hit += int(at_limit.sum())
+    assert hit > 0  # the all_cut stage reaches the 25 deg valgus limit
+
+
+def test_qualitative_findings(table, results):
+    checks = qualitative_checks(table[table.stage.isin(a.STAGES)], a.tensions(results))
+    assert checks["dpttl_unchanged_ser2"]["pass"]
+    assert checks["dpttl_higher_ser4a"]["pass"]
+    # rotational instability rises with stage (SER2 may stay within 1 % of uninjured)
+    assert checks["rotations_rising"]["pass"], checks["rotations_rising"]
+
+
+def _noise_free(model, factors):
+    names = a.identification_parameters(model)
+    truth = a.parameter_values(model, names)
+    for n, f in factors.items():
+        truth[names.index(n)] *= f
+    ev = a.EndOfRamp(model)
+    y, status = ev(a.build_params(model, names, truth))
+    assert int(status) == 0
+    rows = [{"specimen": "noise-free", "stage": "uninjured", "position": p, "test": t,
+             "measure": a.MEASURES[t][0], "value": float(v), "unit": u}
+            for (t, p), v, u in zip(ev.labels, np.asarray(y), ev.units, strict=True)]
+    return pd.DataFrame(rows), dict(zip(names, truth, strict=True))
+
+
+def test_implicit_gradient_matches_finite_differences(model):
+    names = a.identification_parameters(model)
+    ev = a.EndOfRamp(model)
+    phi = jnp.asarray(a.to_internal(names, a.parameter_values(model, names)))
+    f = lambda p: ev(a.build_params(model, names, a.from_internal(names, p)))[0]  # noqa: E731
+    jac = np.asarray(jax.jacfwd(f)(phi))
+    i = names.index(a.STRENGTH)
+    h = 1e-5
+    e = np.zeros(len(names))
+    e[i] = h
+    fd = (np.asarray(f(phi + e)) - np.asarray(f(phi - e))) / (2 * h)
+    np.testing.assert_allclose(jac[:, i], fd, rtol=1e-4, atol=1e-8)
+
+
+def test_identification_recovers_generating_parameters(model):
+    data, truth = _noise_free(model, a.SYNTHETIC_TRUTH)
+    res = a.identify(model, data, free=list(a.SYNTHETIC_TRUTH), prior_weight=0.0,
+                     ftol=1e-14)
+    got = dict(zip(res.names, res.values, strict=True))
+    for n in a.SYNTHETIC_TRUTH:
+        assert got[n] == pytest.approx(truth[n], rel=1e-4), n
+    assert res.rmse < 1e-6 < res.rmse_initial
+    assert min(res.resolution.values()) > 0.99  # all three determined by the data
+
+
+def test_tables_have_the_paper_layout(results):
+    data = a.load_data()
+    assert list(data.columns[:7]) == ["specimen", "stage", "position", "test", "measure",
+                                      "value", "unit"]
+    paper = {k: v for k, v in results.items() if k in a.STAGES}
+    out = a.outcomes(paper, data)
+    assert list(out.columns) == ["stage", "position", "test", "measure", "model", "data",
+                                 "unit"]
+    assert out["data"].notna().all()
+    val = a.validation(out)
+    pear = val[val.table == "pearson_r"]
+    assert len(pear) == 12 and set(pear.test) == set(a.TESTS)
+    assert len(val[val.table == "rmse"]) == 16
+    ten = a.tensions(paper)
+    assert list(ten.columns) == ["stage", "position", "test", "ligament", "tension_N"]
+    assert "ATiFL" not in set(ten[ten.stage == "SER2"].ligament)
+    assert {"dPTTL"} <= set(ten[ten.stage == "SER4a"].ligament)
+
+
+def test_progressive_rupture_produces_an_order(model):
+    res = a.progressive_rupture(model)
+    order = [o["ligament"] for o in res["order"]]
+    assert order and len(order) == len(set(order))
+    assert all(o["tension_N"] >= o["strength_N"] for o in res["order"])
+    assert set(order).isdisjoint(res["intact"])
+
+
+def test_quadratic_fdk_recipe(model):
+    quad = a.quadratic_fdk(model, ratio=2.0)
+    for jn, joint in model.spec.joints.items():
+        for cn, c in joint.coordinates.items():
+            if c.stiffness is None:
+                continue
+            q = quad.spec.joints[jn].coordinates[cn].stiffness
+            d_ref = 0.1 if c.type == "rotation" else 1.0  # rad, mm (file units)
+            assert q.law == "quadratic" and q.stiffness == c.stiffness.stiffness
+            # the quadratic term equals twice the linear one at d_ref
+            assert q.quadratic * d_ref**2 == pytest.approx(2.0 * c.stiffness.stiffness * d_ref)
