@@ -48,7 +48,7 @@ class NewtonOptions:
         Largest change of one coordinate in one iteration (rad, m): keeps a step from
         jumping across a tension-only kink or out of the physical range.
     line_search : int
-        Backtracking halvings tried per iteration (all evaluated at once).
+        Most backtracking halvings per iteration.
     """
 
     max_iter: int = 60
@@ -95,7 +95,6 @@ def newton_solve(
         (r at x, N or N·m).
     """
     scaled = lambda x: residual(x) / tolerance  # noqa: E731
-    alphas = 0.5 ** jnp.arange(options.line_search)
 
     def merit(r):
         return jnp.where(jnp.all(jnp.isfinite(r)), 0.5 * jnp.sum(r**2), jnp.inf)
@@ -114,17 +113,23 @@ def newton_solve(
         d = _step(jac, r, damping, scale)
         # Clip so no coordinate moves more than its step limit.
         d = d * jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(d), 1e-300)))
-        trials = x[None, :] + alphas[:, None] * d[None, :]
-        trial_residuals = jax.vmap(scaled)(trials)
-        merits = jax.vmap(merit)(trial_residuals)
         current = 0.5 * jnp.sum(r**2)
-        # Armijo-like test: accept the longest step that lowers the merit.
-        ok = merits < current * (1.0 - 1e-4 * alphas)
-        first = jnp.argmax(ok)
-        accepted = jnp.any(ok)
-        x_new = jnp.where(accepted, trials[first], x)
-        r_new = jnp.where(accepted, trial_residuals[first], r)
-        damping = jnp.where(accepted & (first == 0), damping * 0.1, damping * 10.0)
+
+        # Backtrack from the full step: halve until the merit drops (Armijo), at most
+        # ``line_search`` times. Usually the full step passes and costs one residual.
+        def short(search):
+            alpha, r_t, k = search
+            return (merit(r_t) >= current * (1.0 - 1e-4 * alpha)) & (k < options.line_search)
+
+        def halve(search):
+            alpha, _, k = search
+            return alpha / 2, scaled(x + alpha / 2 * d), k + 1
+
+        alpha, r_t, k = jax.lax.while_loop(short, halve, (1.0, scaled(x + d), 0))
+        accepted = merit(r_t) < current * (1.0 - 1e-4 * alpha)
+        x_new = jnp.where(accepted, x + alpha * d, x)
+        r_new = jnp.where(accepted, r_t, r)
+        damping = jnp.where(accepted & (k == 0), damping * 0.1, damping * 10.0)
         damping = jnp.clip(damping, 1e-14, 1e10)
         status = jnp.where(
             ~jnp.all(jnp.isfinite(r_new)),
