@@ -189,75 +189,10 @@ def run_stages(model: Model, stages: Mapping[str, Iterable[str]] | None = None,
     out = {}
     for name, removed in stages.items():
         staged = stage_model(model, removed, method)
-        ds = run_protocol(staged, _without_limits(spec), on_fail=on_fail)
-        ds = _apply_limits(staged, ds, spec)
+        ds = run_protocol(staged, spec, on_fail=on_fail)
         ds.attrs["removed"] = ",".join(removed)
         out[name] = ds
     return out
-
-
-def _without_limits(spec: Mapping[str, Any]) -> dict[str, Any]:
-    """The spec with its limits dropped.
-
-    Work-around: ``run_protocol`` fails once a limit is reached when the number of
-    conditions differs from the number of elements (its solver output ``slack`` has no
-    condition axis, so ``np.where(mask(n_conditions), ...)`` cannot broadcast). The limits
-    stay in the published spec; :func:`_apply_limits` enforces them exactly instead.
-    """
-    out = dict(spec)
-    out["steps"] = [{k: v for k, v in st.items() if k != "limit"} for st in spec["steps"]]
-    return out
-
-
-def _apply_limits(model: Model, ds: xr.Dataset, spec: Mapping[str, Any]) -> xr.Dataset:
-    """End each limited ramp where |channel| first reaches its limit.
-
-    Bisection of the load fraction to 2^-30, as ``run_protocol`` does) and hold that frame to
-    the step's end.
-    """
-    ds = ds.copy(deep=True)
-    s = model.structure
-    chans = list(s.measure_channels)
-    params = {k: jnp.asarray(v) for k, v in model.params.items()}
-    presc_idx = list(s.prescribed)
-    free = list(s.free)
-    for st in spec["steps"]:
-        if "limit" not in st:
-            continue
-        ch = chans.index(st["limit"]["channel"])
-        lim = np.deg2rad(st["limit"]["max"])
-        frames = np.flatnonzero(np.asarray(ds["step"].values) == st["name"])
-        m = ds["measure"].values[..., ch]
-        for c in range(m.shape[0]):
-            over = np.flatnonzero(np.abs(m[c, frames]) > lim)
-            if not over.size:
-                continue
-            k = frames[over[0]]
-            lo_f, hi_f = k - 1, k
-            l0, l1 = ds["load_value"].values[c, lo_f], ds["load_value"].values[c, hi_f]
-            q0 = ds["q"].values[c, lo_f]
-            lo, hi, best = 0.0, 1.0, None
-            for _ in range(30):
-                mid = 0.5 * (lo + hi)
-                qb = np.tile(q0, (3, 1))
-                qb[:, presc_idx] = ds["prescribed_value"].values[c, k]
-                lv = np.tile(l0 + mid * (l1 - l0), (3, 1))
-                o = solve_batch(s, SolverOptions(), params, qb, lv, np.tile(q0[free], (3, 1)))
-                if abs(float(o["measures"][0, ch])) > lim:
-                    hi = mid
-                else:
-                    lo, best = mid, (o, l0 + mid * (l1 - l0))
-            if best is None:
-                continue
-            o, lv = best
-            for f in frames[over[0]:]:
-                ds["q"].values[c, f] = np.asarray(o["q"][0])
-                ds["measure"].values[c, f] = np.asarray(o["measures"][0])
-                ds["force"].values[c, f] = np.asarray(o["forces"][0])
-                ds["length"].values[c, f] = np.asarray(o["lengths"][0])
-                ds["load_value"].values[c, f] = lv
-                ds["active"].values[c, f] = f == k
-    return ds
 
 
 def _frames(ds: xr.Dataset, test: str) -> tuple[int, np.ndarray]:
