@@ -12,6 +12,7 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from ligsim.contact import contact_energy
 from ligsim.geometry.rotations import cardan_angles
@@ -42,7 +43,9 @@ Params = dict[str, Array]
 def _by_law(structure: Structure, params: Params, lengths: Array, slack: Array, method: str):
     """Evaluate ``method`` ('force' or 'energy') of each element's law, grouped by law."""
     lengths, slack = jnp.asarray(lengths), jnp.asarray(slack)
-    out = jnp.zeros_like(lengths)
+    if not structure.element_names:
+        return jnp.zeros_like(lengths)
+    parts, order = [], []
     for name, law in LINE_LAWS.items():
         idx = [i for i, n in enumerate(structure.element_laws) if n == name]
         if not idx:
@@ -50,8 +53,10 @@ def _by_law(structure: Structure, params: Params, lengths: Array, slack: Array, 
         ix = jnp.asarray(idx)
         kwargs = {p[0]: params[f"law_{p[0]}"][ix] for p in law.parameters}
         safe_slack = jnp.where(slack[ix] > 0, slack[ix], 1.0)
-        out = out.at[ix].set(getattr(law, method)(lengths[ix], safe_slack, **kwargs))
-    return out
+        parts.append(getattr(law, method)(lengths[ix], safe_slack, **kwargs))
+        order += idx
+    # Back to model order by a static gather (batched scatters are slow on CPU).
+    return jnp.concatenate(parts)[jnp.asarray(np.argsort(order))]
 
 
 def element_forces(structure: Structure, params: Params, lengths: Array, slack: Array) -> Array:

@@ -153,7 +153,11 @@ def landmark_positions(structure: Structure, params: Params, q: Array) -> Array:
 
 
 def _segments(structure: Structure) -> tuple[Array, Array, Array]:
-    """Start and end point indices of every path segment, and the element each belongs to."""
+    """Start and end point indices of every segment, and the segment-summing matrix.
+
+    The (n_elements, n_segments) 0/1 matrix sums segments into elements: a matmul, since
+    batched scatters are slow on CPU.
+    """
     starts, ends, owner = [], [], []
     bounds = structure.element_point_start
     for e in range(len(structure.element_names)):
@@ -161,7 +165,9 @@ def _segments(structure: Structure) -> tuple[Array, Array, Array]:
             starts.append(k)
             ends.append(k + 1)
             owner.append(e)
-    return jnp.asarray(starts, int), jnp.asarray(ends, int), jnp.asarray(owner, int)
+    summing = np.zeros((len(structure.element_names), len(owner)))
+    summing[owner, np.arange(len(owner))] = 1.0
+    return jnp.asarray(starts, int), jnp.asarray(ends, int), jnp.asarray(summing)
 
 
 def element_lengths(structure: Structure, params: Params, q: Array) -> Array:
@@ -170,9 +176,9 @@ def element_lengths(structure: Structure, params: Params, q: Array) -> Array:
     if n == 0:
         return jnp.zeros(0)
     pts = path_points(structure, params, q)
-    a, b, owner = _segments(structure)
+    a, b, owner = _segments(structure)  # owner: summing matrix
     seg = jnp.linalg.norm(pts[b] - pts[a], axis=-1)
-    return jax.ops.segment_sum(seg, owner, num_segments=n)
+    return owner @ seg
 
 
 def element_directions(structure: Structure, params: Params, q: Array) -> Array:
@@ -196,12 +202,11 @@ def element_geometry(structure: Structure, params: Params, q: Array) -> tuple[Ar
         return jnp.zeros(0), jnp.zeros((0, nc))
     pts, jac = point_jacobians(structure, params, q, structure.point_bodies,
                                params["point_position"])
-    a, b, owner = _segments(structure)
+    a, b, owner = _segments(structure)  # owner: summing matrix
     d = pts[b] - pts[a]
     seg = jnp.linalg.norm(d, axis=-1)
     rate = jnp.einsum("si,sic->sc", d / seg[:, None], jac[b] - jac[a])  # dL_seg/dq
-    lengths = jax.ops.segment_sum(seg, owner, num_segments=n)
-    return lengths, -jax.ops.segment_sum(rate, owner, num_segments=n)
+    return owner @ seg, -(owner @ rate)
 
 
 def moment_arms(structure: Structure, params: Params, q: Array) -> Array:

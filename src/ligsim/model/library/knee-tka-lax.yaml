@@ -2,7 +2,7 @@
 # Seed 001 post-TKA knee; sources and ASSUMPTIONS in metadata.
 name: knee-tka-lax
 description: 'Seed 001 post-TKA knee in a virtual knee simulator: femur on the hip rig, tibia on a 6-DOF
-  knee, a posterior-stabilised implant (J-curve condyles on dishes, post-cam, patellar dome in a groove;
+  knee, a posterior-stabilised implant (J-curve condyles on dishes, post-cam, patellar button in a groove;
   contact F = k delta^2.2), 8 Blankevoort bundles, quadriceps actuator and 50 N hamstrings. Variant lax.'
 units:
   length: mm
@@ -142,11 +142,19 @@ joints:
         axis: x
         mode: free
         value: 0.0
+        stiffness:
+          law: linear
+          stiffness: 0.03490659
+          neutral: 0.0
       pf_rotation:
         type: rotation
         axis: y
         mode: free
         value: 0.0
+        stiffness:
+          law: linear
+          stiffness: 0.03490659
+          neutral: 0.0
 landmarks:
   femur_origin:
     body: femur
@@ -552,14 +560,14 @@ contacts:
       parts:
       - type: sphere
         center:
-        - -9.0
-        - -33.085533
+        - -6.0
+        - -15.085533
         - 0.0
         radius: 4.0
       - type: sphere
         center:
-        - -9.0
-        - -27.085533
+        - -6.0
+        - -9.085533
         - 0.0
         radius: 4.0
     surface_b:
@@ -581,12 +589,20 @@ contacts:
     body_a: patella
     body_b: femur
     surface_a:
-      type: sphere
-      center:
-      - 10.89909
-      - 0.0
-      - -4.0
-      radius: 25.0
+      type: union
+      parts:
+      - type: sphere
+        center:
+        - 6.779394
+        - 7.935166
+        - -4.0
+        radius: 20.0
+      - type: sphere
+        center:
+        - 3.762539
+        - -7.72569
+        - -4.0
+        radius: 20.0
     surface_b:
       type: torus
       center:
@@ -660,10 +676,11 @@ metadata:
       Table 2 (beta's unit unstated)
   assumptions:
     tangency of the J-curve: 20.0 deg; posterior arc centre [-4.0, -1.0] mm (near the flexion axis)
-    post: spheres R 4.0 mm at x -9.0 mm, [-13.0, -7.0] mm above the dish bottom
+    post: spheres R 4.0 mm at x -6.0 mm, [5.0, 11.0] mm above the dish bottom
     cam: cylinder R 6.0 mm, half length 9.0 mm at [-7.0, 15.0] mm (femur), placed to engage in 60-90 deg
     trochlea: inverted torus about the flexion axis through the distal-arc centre, coronal radius 30.0
-      mm; dome R 25.0 mm
+      mm; patellar button as two spheres R 20.0 mm, 16.0 mm apart along the groove
+    patellar tilt and spin springs: 2.0 N*m/rad (retinaculum; not in seed 001)
     rig: hip centre 320.0 mm proximal, ankle centre 300.0 mm distal of the knee origin (specimens cut
       32 cm / 28 cm from the joint); quadriceps clamp at [30.0, 300.0, 0.0] mm on the hip assembly (=
       femur); hamstring paths assumed
