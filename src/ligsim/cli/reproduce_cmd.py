@@ -8,6 +8,7 @@ summary). Each writes ``summary.json``, ``tables/``, ``figures/`` and ``report.m
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -32,8 +33,21 @@ def _ankle_torque(out_dir: Path, quiet: bool) -> dict[str, Any]:
     return summary
 
 
+def _study_module(module: str) -> Study:
+    """A study whose module exposes ``reproduce(out_dir, quiet)``, imported when run."""
+
+    def study(out_dir: Path, quiet: bool) -> dict[str, Any]:
+        return importlib.import_module(module).reproduce(out_dir, quiet)
+
+    return study
+
+
 #: Study name -> callable(out_dir, quiet) -> summary dict.
-STUDIES: dict[str, Study] = {"ankle-torque": _ankle_torque, "ankle-ser": lambda o, q: __import__("ligsim.studies.ankle_ser", fromlist=["reproduce"]).reproduce(o, q)}  # noqa: E501
+STUDIES: dict[str, Study] = {
+    "ankle-torque": _ankle_torque,
+    "ankle-ser": _study_module("ligsim.studies.ankle_ser"),
+    "knee-tka": _study_module("ligsim.studies.knee_tka"),
+}
 
 
 def register_study(name: str, study: Study) -> None:
@@ -44,7 +58,8 @@ def register_study(name: str, study: Study) -> None:
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``reproduce`` command."""
     p = sub.add_parser("reproduce", help="rerun a reference study: tables, figures, report")
-    p.add_argument("study", help="study name: " + ", ".join(sorted(STUDIES)))
+    p.add_argument("study", help="study name (" + ", ".join(sorted(STUDIES)) +
+                   ") or 'all', each into OUT/NAME")
     p.add_argument("--out", required=True, type=Path, help="output directory")
     p.add_argument("--quiet", action="store_true", help="print nothing on success")
     p.set_defaults(handler=run)
@@ -52,9 +67,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Handler of ``ligsim reproduce``."""
+    if args.study == "all":
+        for name in STUDIES:
+            (args.out / name).mkdir(parents=True, exist_ok=True)
+            STUDIES[name](args.out / name, args.quiet)
+        return 0
     if args.study not in STUDIES:
-        print(f"ligsim reproduce: error: study: must be one of {', '.join(sorted(STUDIES))}; "
-              f"got {args.study!r}", file=sys.stderr)
+        print(f"ligsim reproduce: error: study: must be one of {', '.join(sorted(STUDIES))} "
+              f"or all; got {args.study!r}", file=sys.stderr)
         return 2
     args.out.mkdir(parents=True, exist_ok=True)
     STUDIES[args.study](args.out, args.quiet)
