@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import os
 import platform
-import re
 import time
 from pathlib import Path
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+from _sections import write_section
 from scipy.optimize import root
 
 from ligsim.model.forces import generalized_forces
@@ -133,15 +133,8 @@ def main() -> int:
     text += ["", f"Identification: success {ident.success}, normalised RMSE "
              f"{ident.rmse_initial:.4g} -> {ident.rmse:.4g}. Goals (issue 4): protocol < 1 s "
              "after compile; identification < 60 s on 2 cores.", ""]
-    path = ROOT / "BENCHMARKS.md"
-    old = path.read_text() if path.exists() else "# Benchmarks\n"
     block = "\n".join(text) + "\n"
-    if SECTION in old:
-        new = re.sub(rf"{re.escape(SECTION)}\n.*?(?=\n## |\Z)", block.rstrip("\n") + "\n",
-                     old, flags=re.S)
-    else:
-        new = old.rstrip("\n") + "\n\n" + block
-    path.write_text(new)
+    write_section(SECTION, block)
     print(block)
     return 0
 

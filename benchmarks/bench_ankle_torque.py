@@ -20,12 +20,12 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import re
 import time
 from pathlib import Path
 
 import jax
 import numpy as np
+from _sections import write_section
 
 # Synchronous CPU dispatch, as `ligsim torque` uses: must precede the first JAX computation.
 jax.config.update("jax_cpu_enable_async_dispatch", False)
@@ -191,16 +191,6 @@ ratios from one run, not absolute times across runs.
 """
 
 
-def write(text: str) -> Path:
-    """Replace (or add) this section of BENCHMARKS.md."""
-    path = ROOT / "BENCHMARKS.md"
-    old = path.read_text() if path.exists() else "# Benchmarks\n"
-    pattern = re.compile(rf"^{re.escape(SECTION)}\n.*?(?=^## |\Z)", re.S | re.M)
-    new = pattern.sub(text.rstrip() + "\n\n", old) if pattern.search(old) else (
-        old.rstrip() + "\n\n" + text)
-    path.write_text(new.rstrip() + "\n")
-    return path
-
 
 def main() -> None:
     """Run the benchmark and write BENCHMARKS.md."""
@@ -212,7 +202,7 @@ def main() -> None:
     text = section(run(args.poses, args.batch))
     print(text)
     if not args.no_write:
-        print(f"wrote {write(text)}")
+        print(f"wrote {write_section(SECTION, text)}")
 
 
 if __name__ == "__main__":

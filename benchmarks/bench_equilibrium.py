@@ -19,11 +19,12 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import re
 import statistics
 import sys
 import time
 from pathlib import Path
+
+from _sections import write_section
 
 os.environ["LIGSIM_CACHE_DIR"] = ""  # cold compile: measure it, do not reuse it
 
@@ -287,14 +288,6 @@ def report(r: dict) -> str:
     ])
 
 
-def write_section(text: str, path: Path) -> None:
-    """Replace (or append) this benchmark's section of BENCHMARKS.md, leaving others alone."""
-    old = path.read_text() if path.exists() else "# Benchmarks\n\n"
-    pattern = re.compile(rf"^{re.escape(SECTION)}\n.*?(?=^## |\Z)", re.DOTALL | re.MULTILINE)
-    new = pattern.sub(lambda _: text + "\n", old) if pattern.search(old) else (
-        old.rstrip("\n") + "\n\n" + text)
-    path.write_text(new)
-
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -313,7 +306,7 @@ def main(argv: list[str] | None = None) -> int:
         print("ligsim and SciPy disagree: not writing", file=sys.stderr)
         return 1
     if not args.no_write:
-        write_section(text, args.out)
+        write_section(SECTION, text, args.out)
     return 0
 
 

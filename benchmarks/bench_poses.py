@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+from _sections import write_section
 
 import ligsim
 from ligsim.model.evaluate import evaluate_poses
@@ -334,18 +335,6 @@ work than ligsim (no per-element moment arms); the `computeMomentArm` row does t
 """
 
 
-def write_section(text: str, path: Path = ROOT / "BENCHMARKS.md") -> None:
-    """Replace (or append) this benchmark's section, leaving the others alone."""
-    old = path.read_text() if path.exists() else "# Benchmarks\n"
-    if SECTION in old:
-        head, rest = old.split(SECTION, 1)
-        nxt = rest.find("\n## ")
-        tail = rest[nxt + 1:] if nxt >= 0 else ""
-        new = head + text.rstrip("\n") + "\n" + ("\n" + tail if tail else "")
-    else:
-        new = old.rstrip("\n") + "\n\n" + text
-    path.write_text(new)
-
 
 def main() -> None:
     """Run and print the benchmark, then update BENCHMARKS.md."""
@@ -363,7 +352,7 @@ def main() -> None:
     text = report(r)
     print(text)
     if not args.no_write:
-        write_section(text)
+        write_section(SECTION, text)
 
 
 if __name__ == "__main__":
