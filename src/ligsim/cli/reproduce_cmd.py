@@ -33,6 +33,23 @@ def _ankle_torque(out_dir: Path, quiet: bool) -> dict[str, Any]:
     return summary
 
 
+def _ankle_ser(out_dir: Path, quiet: bool) -> dict[str, Any]:
+    """Seed 000: ankle SER injury stages, identification and validation (issue 4)."""
+    from ligsim.plot.ankle_ser import make_figures
+    from ligsim.report.ankle_ser import qualitative_checks, write_outputs
+    from ligsim.studies.ankle_ser import run_study
+
+    r = run_study(say=None if quiet else print)
+    checks = qualitative_checks(r["outcomes"], r["tensions"])
+    make_figures(r["outcomes"], r["tensions"], r["curves"], out_dir / "figures")
+    summary = write_outputs(out_dir, summary=r["summary"], outcomes=r["outcomes"],
+                            tensions=r["tensions"], validation=r["validation"],
+                            curves=r["curves"], checks=checks)
+    if not quiet:
+        print(f"ankle-ser: wrote {out_dir} (data SYNTHETIC)")
+    return summary
+
+
 def _study_module(module: str) -> Study:
     """A study whose module exposes ``reproduce(out_dir, quiet)``, imported when run."""
 
@@ -45,7 +62,7 @@ def _study_module(module: str) -> Study:
 #: Study name -> callable(out_dir, quiet) -> summary dict.
 STUDIES: dict[str, Study] = {
     "ankle-torque": _ankle_torque,
-    "ankle-ser": _study_module("ligsim.studies.ankle_ser"),
+    "ankle-ser": _ankle_ser,
     "knee-tka": _study_module("ligsim.studies.knee_tka"),
 }
 

@@ -62,8 +62,8 @@ __all__ = [
     "progressive_rupture",
     "protocol_spec",
     "quadratic_fdk",
-    "reproduce",
     "run_stages",
+    "run_study",
     "stage_definitions",
     "stage_model",
     "synthetic_dataset",
@@ -699,20 +699,21 @@ def synthetic_dataset(model: Model, *, n_specimens: int = 15, seed: int = 0,
 
 
 # --------------------------------------------------------------------------- reproduce
-def reproduce(out_dir: str | Path, quiet: bool = False, *, data_path: str | Path = DATA_CSV,
-              positions: str = "experimental") -> dict[str, Any]:
-    """``ligsim reproduce ankle-ser``.
+def run_study(*, data_path: str | Path = DATA_CSV, positions: str = "experimental",
+              say=None) -> dict[str, Any]:
+    """The whole seed-000 pipeline, with no files written.
 
-    Identify on the uninjured data, predict SER2-SER4b with no refit, and write summary.json,
-    tables/, figures/ and report.md.
+    Identify on the uninjured data, predict SER2-SER4b with no refit, validate, and run the
+    progressive-rupture sequence. ``ligsim reproduce ankle-ser`` writes the result.
+
+    Returns
+    -------
+    dict
+        ``outcomes``, ``tensions``, ``curves``, ``validation`` (DataFrames) and ``summary``.
     """
     import time
 
-    from ligsim.plot.ankle_ser import make_figures
-    from ligsim.report.ankle_ser import qualitative_checks, write_outputs
-
-    out_dir = Path(out_dir)
-    say = (lambda *_: None) if quiet else print
+    say = say or (lambda *_: None)
     t0 = time.perf_counter()
     model, data = load(), load_data(data_path)
     say("ankle-ser: identifying on the uninjured (SYNTHETIC) data ...")
@@ -723,11 +724,8 @@ def reproduce(out_dir: str | Path, quiet: bool = False, *, data_path: str | Path
     results = run_stages(fitted, positions=positions)
     protocol_s = time.perf_counter() - t1
     table = outcomes(results, data)
-    ten, cur = tensions(results), curves(results)
     val = validation(table)
     rupture = progressive_rupture(fitted)
-    checks = qualitative_checks(table, ten)
-    make_figures(table, ten, cur, out_dir / "figures")
     summary = {
         "study": "ankle-ser", "seed": "000 (doi:10.1177/24730114251356497)",
         "model": model.name, "model_hash": model.hash, "positions": positions,
@@ -739,7 +737,5 @@ def reproduce(out_dir: str | Path, quiet: bool = False, *, data_path: str | Path
                       for r in val[val.table == "pearson_r"].itertuples()},
         "wall_s": time.perf_counter() - t0,
     }
-    summary = write_outputs(out_dir, summary=summary, outcomes=table, tensions=ten,
-                            validation=val, curves=cur, checks=checks)
-    say(f"ankle-ser: wrote {out_dir} (data SYNTHETIC)")
-    return summary
+    return {"outcomes": table, "tensions": tensions(results), "curves": curves(results),
+            "validation": val, "summary": summary}
