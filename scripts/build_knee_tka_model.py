@@ -90,9 +90,13 @@ POSTERIOR_CENTRE = (-4.0, -1.0)      # ASSUMPTION: near the flexion axis (x, y)
 R_DISH = 37.2                # CAMS Mplus dish sagittal/coronal radius
 LIP_MM = 11.0                # CAMS Mplus anterior lip 10-12 mm above the dish bottom
 INSERT_CENTRE_X = 6.0        # dish low point 6 mm posterior of the inlay centre (Mplus)
-POST = {"radius": 4.0, "x": -9.0, "heights": (-13.0, -7.0)}   # ASSUMPTION (insert frame)
+POST = {"radius": 4.0, "x": -6.0, "heights": (5.0, 11.0)}   # ASSUMPTION (insert frame)
 CAM = {"centre": (-7.0, 15.0), "radius": 6.0, "half_length": 9.0}   # ASSUMPTION (femur)
-GROOVE_FLOOR, GROOVE_CORONAL, DOME = 37.7, 30.0, 25.0  # GC6 trochlea; ASSUMPTIONS
+GROOVE_FLOOR, GROOVE_CORONAL, DOME = 37.7, 30.0, 20.0  # GC6 trochlea; ASSUMPTIONS
+DOME_SPACING = 16.0          # ASSUMPTION: superior/inferior facet spheres 16 mm apart
+#: ASSUMPTION: retinacular restraint of patellar tilt and spin (N*m/rad): the groove leaves
+#: the spin about the patella's long axis to the soft tissues alone (Newton stalls).
+PATELLA_ROTATION_STIFFNESS = 2.0
 PATELLA_AT_REFERENCE = (53.0, 5.0, 4.0)  # lenhart2015 patella tx, ty, tz (README 3.2)
 K_CONTACT, TAU = 5000.0, 2.2  # seed 001 eq. 5 (N/mm^2.2, -); damping dropped (quasi-static)
 
@@ -169,6 +173,11 @@ def _coord(kind: str, axis, mode: str = "free", rng=None) -> dict:
     return c
 
 
+def _spring(coord: dict) -> dict:
+    k = PATELLA_ROTATION_STIFFNESS * math.pi / 180.0   # N*m per deg (file units)
+    return {**coord, "stiffness": {"law": "linear", "stiffness": round(k, 8), "neutral": 0.0}}
+
+
 def joints() -> dict:
     """Hip rig, knee (Grood-Suntay-like), implant fixation, patellofemoral."""
     t, r = "translation", "rotation"
@@ -191,7 +200,8 @@ def joints() -> dict:
             "parent_frame": {"origin": list(PATELLA_AT_REFERENCE)},
             "coordinates": {"pf_ap": _coord(t, "x"), "pf_si": _coord(t, "y"),
                             "pf_ml": _coord(t, "z"), "pf_flexion": _coord(r, [0, 0, -1]),
-                            "pf_tilt": _coord(r, "x"), "pf_rotation": _coord(r, "y")}},
+                            "pf_tilt": _spring(_coord(r, "x")),
+                            "pf_rotation": _spring(_coord(r, "y"))}},
     }
 
 
@@ -246,11 +256,16 @@ def contacts() -> dict:
     gx, gy = cx1, cy1   # ASSUMPTION: trochlear arc concentric with the distal arc
     px, py, pz = PATELLA_AT_REFERENCE
     reach = GROOVE_FLOOR + DOME
-    dome_x = gx + math.sqrt(reach**2 - (py - gy) ** 2)   # dome centre at patella height
+    # Two dome spheres (superior and inferior facets) on the groove floor at the reference
+    # pose, DOME_SPACING apart along the arc: the groove then fixes the patellar flexion.
+    beta = math.atan2(py - gy, math.sqrt(reach**2 - (py - gy) ** 2))
+    half = 0.5 * DOME_SPACING / reach
+    domes = [{"type": "sphere", "center": [round(gx + reach * math.cos(beta + s) - px, 6),
+                                           round(gy + reach * math.sin(beta + s) - py, 6), -pz],
+              "radius": DOME} for s in (half, -half)]
     out["patellofemoral"] = {
         "body_a": "patella", "body_b": "femur",
-        "surface_a": {"type": "sphere", "center": [round(dome_x - px, 6), 0.0, -pz],
-                      "radius": DOME},
+        "surface_a": {"type": "union", "parts": domes},
         "surface_b": {"type": "torus", "center": [round(gx, 6), round(gy, 6), 0.0],
                       "axis": [0, 0, 1], "major_radius": GROOVE_FLOOR + GROOVE_CORONAL,
                       "minor_radius": GROOVE_CORONAL, "invert": True}, **law}
@@ -297,16 +312,20 @@ def metadata(variant: str) -> dict:
             "cam": f"cylinder R {CAM['radius']} mm, half length {CAM['half_length']} mm at "
                    f"{list(CAM['centre'])} mm (femur), placed to engage in 60-90 deg",
             "trochlea": "inverted torus about the flexion axis through the distal-arc centre, "
-                        f"coronal radius {GROOVE_CORONAL} mm; dome R {DOME} mm",
+                        f"coronal radius {GROOVE_CORONAL} mm; patellar button as two spheres "
+                        f"R {DOME} mm, {DOME_SPACING} mm apart along the groove",
+            "patellar tilt and spin springs": f"{PATELLA_ROTATION_STIFFNESS} N*m/rad "
+                                              "(retinaculum; not in seed 001)",
             "rig": f"hip centre {HIP_Y} mm proximal, ankle centre {-ANKLE_Y} mm distal of the "
                    "knee origin (specimens cut 32 cm / 28 cm from the joint); quadriceps clamp "
                    f"at {list(CLAMP)} mm on the hip assembly (= femur); hamstring paths "
                    "assumed",
             "quadriceps bundles": "one cable over the clamp: medial, central, lateral bundle "
                                   "tensions T, 2T, T (one actuator, as the rig's one clamp)",
-            "passive quadriceps": "alpha * exp(beta * excursion_mm), excursion = shortening "
-                                  "... lengthening of the cable from the 35 deg start (beta "
-                                  "unit unstated in the seed); bookkeeping only",
+            "passive quadriceps": "alpha * exp(beta * excursion_mm), excursion = the clamp "
+                                  "to patella length change from the 35 deg start (cable "
+                                  "length change / 4; beta's unit is unstated in the seed); "
+                                  "bookkeeping only: the solved tension is the total",
             "lax LCL": (f"eps_r {LAX_LCL_REF_STRAIN} instead of Table 3's 0.08 so that the LCL "
                         "is slack all squat long, as seed 001 reports for specimen 2")
             if variant == "lax" else "n/a",
@@ -324,7 +343,7 @@ def build(data: Path, variant: str) -> dict:
         "description": (
             "Seed 001 post-TKA knee in a virtual knee simulator: femur on the hip rig, tibia "
             "on a 6-DOF knee, a posterior-stabilised implant (J-curve condyles on dishes, "
-            "post-cam, patellar dome in a groove; contact F = k delta^2.2), 8 Blankevoort "
+            "post-cam, patellar button in a groove; contact F = k delta^2.2), 8 Blankevoort "
             f"bundles, quadriceps actuator and 50 N hamstrings. Variant {variant}."),
         "units": {"length": "mm", "angle": "deg", "force": "N", "moment": "N*m"},
         "bodies": ["femur", "tibia", "insert", "patella"],

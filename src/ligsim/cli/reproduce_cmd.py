@@ -8,7 +8,6 @@ summary). Each writes ``summary.json``, ``tables/``, ``figures/`` and ``report.m
 from __future__ import annotations
 
 import argparse
-import importlib
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -50,20 +49,25 @@ def _ankle_ser(out_dir: Path, quiet: bool) -> dict[str, Any]:
     return summary
 
 
-def _study_module(module: str) -> Study:
-    """A study whose module exposes ``reproduce(out_dir, quiet)``, imported when run."""
+def _knee_tka(out_dir: Path, quiet: bool) -> dict[str, Any]:
+    """Seed 001: post-TKA knee squat, fitting and sensitivity (issue 5)."""
+    from ligsim.plot.knee_tka import make_figures
+    from ligsim.report.knee_tka import write_outputs
+    from ligsim.studies.knee_tka import run_study
 
-    def study(out_dir: Path, quiet: bool) -> dict[str, Any]:
-        return importlib.import_module(module).reproduce(out_dir, quiet)
-
-    return study
+    result = run_study()
+    summary = write_outputs(result, out_dir)
+    make_figures(result, out_dir / "figures")
+    if not quiet:
+        print(f"knee-tka: wrote {out_dir}/summary.json, tables/, figures/, report.md")
+    return summary
 
 
 #: Study name -> callable(out_dir, quiet) -> summary dict.
 STUDIES: dict[str, Study] = {
     "ankle-torque": _ankle_torque,
     "ankle-ser": _ankle_ser,
-    "knee-tka": _study_module("ligsim.studies.knee_tka"),
+    "knee-tka": _knee_tka,
 }
 
 

@@ -330,6 +330,7 @@ def equilibrium_derivatives(
     q0: ArrayLike | None = None,
     tol_force: float = 1e-9,
     tol_moment: float = 1e-9,
+    actuators: Mapping[str, str] | None = None,
 ) -> dict[str, NDArray[np.float64]]:
     """Derivatives of equilibrium outputs with respect to SI model parameters.
 
@@ -340,12 +341,15 @@ def equilibrium_derivatives(
     dict
         ``q`` (n, n_coords, n_theta), ``lengths`` and ``forces`` (n, n_elements, n_theta),
         ``reactions`` (n, n_prescribed, n_theta), ``measures`` (n, n_channels, n_theta),
-        and ``parameters``: the flattened labels.
+        ``actuator_forces`` (n, n_actuators, n_theta) for the ``actuators`` given (as in
+        :func:`solve_equilibrium`), and ``parameters``: the flattened labels.
     """
-    options = SolverOptions(tol_force, tol_moment)
+    pairs = actuator_pairs(model, actuators)
+    options = SolverOptions(tol_force, tol_moment, actuators=pairs)
     q_base, load_values, x0 = condition_arrays(model, prescribed, loads, q0)
+    x0 = initial_unknowns(model, x0, pairs)
     theta0 = jnp.asarray(parameter_vector(model, parameters))
-    keys = ("q", "lengths", "forces", "reactions", "measures")
+    keys = ("q", "lengths", "forces", "reactions", "measures", "actuator_forces")
 
     # Loads and coordinates the conditions do not set take their values from the
     # (differentiated) params, so derivatives with respect to them are not lost.

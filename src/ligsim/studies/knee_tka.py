@@ -67,10 +67,14 @@ CONTACTS = ("tf_medial", "tf_lateral", "post_cam", "patellofemoral")
 #: US strain errors of seed 001 [S1] 2.3 (absolute strain) and the implant malrotation.
 US_STRAIN_ERROR = {"MCL": 0.0027, "LCL": 0.0057}
 IMPLANT_IE_DEG = 3.2
+#: Seed 001 Table 5 (shared/data/seed001_parameters.csv rows T5): k (N) at the US error,
+#: used for Table 6 where ligsim's generic knee has no such k.
+PAPER_US_K = {"balanced": {"MCL": (360.0, 440.0), "LCL": (280.0, 1250.0)},
+              "lax": {"MCL": (650.0, 745.0)}}
 START_DEG = 35.0
 QUAD_BUNDLES = 4.0   # the cable over the clamp: T + 2T + T
 ANKLE_AP_STIFFNESS = 1.0e7   # N/m, bushings.ankle_ap (1e4 N/mm)
-_OPTIONS_NEWTON = NewtonOptions(max_iter=100)
+_OPTIONS_NEWTON = NewtonOptions(max_iter=80)
 
 
 @dataclass(frozen=True)
@@ -246,48 +250,70 @@ def squat(
     q_base = np.tile(model.params["coordinate_value"], (flexion.size, 1))
     q_base[:, s.coordinate_names.index("knee_flexion")] = flexion
     loads = np.tile(model.params["load_value"], (flexion.size, 1))
-    warm = x0 is not None
-    x = np.array(x0, float) if warm else _initial_guess(model, flexion)
-    accepted = np.zeros(flexion.size, bool)
-    for _ in range(passes if warm else flexion.size + passes):
-        jac, out = _core(s, options, targets, params, q_base, loads, x, jnp.asarray(theta))
+    th = jnp.asarray(theta)
+
+    def solve(flex_rad, x):
+        qb = q_base.copy()
+        qb[:, s.coordinate_names.index("knee_flexion")] = flex_rad
+        jac, out = _core(s, options, targets, params, qb, loads, x, th)
         out = {k: np.asarray(v) for k, v in out.items()}
-        solution = np.hstack([out["q"][:, list(s.free)], out["actuator_forces"]])
-        ok = out["status"] == int(Status.CONVERGED)
-        accepted = ok if warm else _march(accepted, ok, solution, s)
-        if accepted.all():
-            return Squat(variant, flexion, theta, plist, out,
-                         {k: np.asarray(v) for k, v in jac.items()}, model)
-        if not accepted.any():
+        sol = np.hstack([out["q"][:, list(s.free)], out["actuator_forces"]])
+        return jac, out, sol, out["status"] == int(Status.CONVERGED)
+
+    if x0 is None:
+        _, _, sol, ok = solve(flexion, _initial_guess(model, flexion))
+        if not ok[0]:
             raise ConvergenceError(f"knee-tka squat: the first frame did not converge "
                                    f"(variant {variant!r})")
-        # Continuation: every open frame restarts from the nearest accepted frame below it
-        # (or, warm, from the nearest converged one).
-        good = np.flatnonzero(accepted)
-        nearest = good[np.argmin(np.abs(flexion[:, None] - flexion[good][None, :]), axis=1)]
-        x = np.where(accepted[:, None], solution, solution[nearest])
-    raise ConvergenceError(f"knee-tka squat: {int((~accepted).sum())} frame(s) failed to "
-                           f"converge by continuation (variant {variant!r})")
+        x, ok = np.tile(sol[0], (flexion.size, 1)), np.zeros(flexion.size, bool)
+        ok[0] = True
+    else:
+        x = np.array(x0, float)
+        _, _, sol, ok = solve(flexion, x)
+        x = np.where(ok[:, None], sol, x)
+    for k in np.flatnonzero(~ok):
+        below = np.flatnonzero(ok[:k])
+        if below.size == 0:
+            raise ConvergenceError(f"knee-tka squat: frame {k} failed with no converged "
+                                   f"frame below it (variant {variant!r})")
+        x[k] = _continue(solve, flexion[below[-1]], x[below[-1]], flexion[k], s,
+                         flexion.size, passes)
+        ok[k] = True
+    jac, out, _, ok = solve(flexion, x)
+    if not ok.all():
+        raise ConvergenceError(f"knee-tka squat: {int((~ok).sum())} frame(s) failed to "
+                               f"converge (variant {variant!r})")
+    return Squat(variant, flexion, theta, plist, out, {k: np.asarray(v) for k, v in jac.items()},
+                 model)
 
 
-#: Largest change between neighbouring frames accepted as one continuous branch.
+#: Largest change between neighbouring solutions accepted as one continuous branch.
 _JUMP = {"rotation": np.radians(8.0), "translation": 4e-3}
 
 
-def _march(accepted, ok, solution, s) -> np.ndarray:
-    """Accept converged frames in flexion order while each stays near the one before."""
-    out = accepted.copy()
+def _continue(solve, start: float, x: NDArray[np.float64], target: float, s, lanes: int,
+              passes: int) -> NDArray[np.float64]:
+    """Continuation in flexion from ``start`` (solution ``x``) to ``target`` (rad).
+
+    Each call tries n step sizes at once (one per batch lane) and keeps the longest that
+    converged on the same branch (no coordinate jumping by more than ``_JUMP``).
+    """
     kinds = [s.coordinate_types[i] for i in s.free]
     limit = np.array([_JUMP[k] for k in kinds] + [np.inf])
-    for k in range(out.size):
-        if out[k]:
-            continue
-        if not ok[k]:
-            break
-        if k > 0 and np.any(np.abs(solution[k] - solution[k - 1]) > limit):
-            break
-        out[k] = True
-    return out
+    cur = start
+    for _ in range(64 * passes):
+        trial = cur + (target - cur) * (np.arange(1, lanes + 1) / lanes) ** 2
+        _, _, sol, ok = solve(trial, np.tile(x, (lanes, 1)))
+        good = ok & np.all(np.abs(sol - x[None, :]) <= limit[None, :], axis=1)
+        if not good.any():
+            raise ConvergenceError(f"knee-tka squat: continuation stalled at "
+                                   f"{np.degrees(cur):.2f} deg on the way to "
+                                   f"{np.degrees(target):.2f} deg")
+        j = int(np.flatnonzero(good)[-1])
+        cur, x = trial[j], sol[j]
+        if j == lanes - 1:
+            return x
+    raise ConvergenceError("knee-tka squat: continuation did not reach its target")
 
 
 def squat_table(result: Squat) -> pd.DataFrame:
@@ -339,14 +365,19 @@ def stiffness_for_strain_change(
     slack = nominal.out["slack"][idx]
     state = {"x": _solution(nominal)}
 
+    cache: dict[float, tuple[float, float]] = {}
+
     def g_and_dg(k):
+        if k in cache:
+            return cache[k]
         theta = nominal.theta.copy()
-        theta[col] = k - k0
+        theta[col] = max(k, 1e-3 * k0) - k0
         r = squat(model, np.degrees(nominal.flexion), theta=theta, x0=state["x"],
                   variant=nominal.variant)
         state["x"] = _solution(r)
         dstrain = (r.jac["lengths"][:, idx, col] / slack).mean()
-        return r.ligament_strain(ligament).mean() - base - change, dstrain
+        cache[k] = (r.ligament_strain(ligament).mean() - base - change, dstrain)
+        return cache[k]
 
     try:
         sol = root_scalar(lambda k: g_and_dg(k)[0], fprime=lambda k: g_and_dg(k)[1],
@@ -454,19 +485,25 @@ def fit_stiffness(
         state["x"], state["result"] = _solution(res), res
         return _residuals(res, data, cols)
 
-    cache = {}
+    cache: dict[tuple, tuple] = {}
 
-    def fun(k):
-        cache["rj"] = solve(k)
-        return cache["rj"][0]
+    def rj(k):
+        key = tuple(np.round(k, 12))
+        if key not in cache:
+            cache[key] = solve(k)
+        return cache[key]
 
-    sol = least_squares(fun, k0, jac=lambda k: solve(k)[1],
+    sol = least_squares(lambda k: rj(k)[0], k0, jac=lambda k: rj(k)[1],
                         bounds=(k0 * bounds_factor[0], k0 * bounds_factor[1]),
-                        x_scale=k0, xtol=1e-10, ftol=1e-12, gtol=1e-12)
+                        x_scale=k0, xtol=1e-9, ftol=1e-10, gtol=1e-10)
     fitted = squat(model, flex, theta=_theta(plist, cols, sol.x - k0), x0=state["x"],
                    variant=variant)
-    return {"k": dict(zip(ligaments, sol.x, strict=True)), "squat": fitted,
-            "validation": validation_table(fitted, data), "result": sol}
+    r, jac = _residuals(fitted, data, cols)
+    dof = max(r.size - len(cols), 1)
+    cov = (r @ r / dof) * np.linalg.pinv(jac.T @ jac)   # Gauss-Newton covariance, N^2
+    return {"k": {g: float(v) for g, v in zip(ligaments, sol.x, strict=True)},
+            "k_se": {g: float(np.sqrt(cov[i, i])) for i, g in enumerate(ligaments)},
+            "squat": fitted, "validation": validation_table(fitted, data), "result": sol}
 
 
 def _theta(plist, cols, values):
@@ -485,3 +522,151 @@ def validation_table(result: Squat, data: pd.DataFrame) -> pd.DataFrame:
         rows.append({"quantity": col, "rmse": float(np.sqrt(np.mean((a - b) ** 2))),
                      "rho": float(rho)})
     return pd.DataFrame(rows)
+
+
+# ── the whole study (seed 001 Tables 3-6, Figs. 2-3) ───────────────────────────
+
+FRAMES = 16
+FLEXION_END_DEG = 110.0
+#: Synthetic "measured" squat for the fitting demo (SYNTHETIC: generated by ligsim from the
+#: balanced model with these whole-ligament stiffnesses, plus Gaussian noise).
+SYNTHETIC_TRUE_K = {"MCL": 480.0, "LCL": 560.0}
+SYNTHETIC_NOISE = {"vv_deg": 0.05, "ie_deg": 0.1, "ap_mm": 0.1, "ml_mm": 0.05, "is_mm": 0.05,
+                   "quad_N": 5.0}
+
+
+def flexion_grid(frames: int = FRAMES) -> NDArray[np.float64]:
+    """Squat frames (deg): from 35 deg to 110 deg."""
+    return np.linspace(START_DEG, FLEXION_END_DEG, frames)
+
+
+def synthetic_measurements(model: Model, flexion_deg: ArrayLike, *, noise: bool = True,
+                           seed: int = 0) -> pd.DataFrame:
+    """A SYNTHETIC measured squat: the model with :data:`SYNTHETIC_TRUE_K`, plus noise."""
+    plist = parameter_set(model)
+    names = [p.name for p in plist]
+    ei = model.structure.element_names
+    theta = np.zeros(len(plist))
+    for lig, k in SYNTHETIC_TRUE_K.items():
+        k0 = sum(float(model.params["law_stiffness"][ei.index(b)]) for b in LIGAMENTS[lig])
+        theta[names.index(f"k_{lig}")] = k - k0
+    table = squat_table(squat(model, flexion_deg, theta=theta, variant="synthetic"))
+    cols = [*CSV_COLUMNS, "quad_N"]
+    data = table[cols].copy()
+    if noise:
+        rng = np.random.default_rng(seed)
+        for c, sd in SYNTHETIC_NOISE.items():
+            data[c] = data[c] + rng.normal(0.0, sd, len(data))
+    data["synthetic"] = True
+    return data
+
+
+def _k_theta(plist, ligament: str, k: float, model: Model) -> NDArray[np.float64]:
+    ei = model.structure.element_names
+    k0 = sum(float(model.params["law_stiffness"][ei.index(b)]) for b in LIGAMENTS[ligament])
+    theta = np.zeros(len(plist))
+    theta[[p.name for p in plist].index(f"k_{ligament}")] = k - k0
+    return theta
+
+
+def sensitivity(model: Model, nominal: Squat) -> dict[str, Any]:
+    """Seed 001 2.3 for one variant: US-error stiffnesses and the implant malrotation.
+
+    Returns Table 5 (k per ligament and sign), Table 6 rows (mean, SD of nominal -
+    perturbed) and the kinematic curves (Fig. 3).
+    """
+    plist, flex = nominal.params, np.degrees(nominal.flexion)
+    x0 = _solution(nominal)
+    t5, rows, curves = [], [], {"nominal": nominal.kinematics()}
+    for lig, err in US_STRAIN_ERROR.items():
+        ks = {sign: stiffness_for_strain_change(model, nominal, lig, sign * err)
+              for sign in (+1, -1)}
+        t5.append({"variant": nominal.variant, "ligament": lig, "strain_change": err,
+                   "k_nominal_N": sum(float(model.params["law_stiffness"][
+                       model.structure.element_names.index(b)]) for b in LIGAMENTS[lig]),
+                   "k_for_plus_N": ks[+1], "k_for_minus_N": ks[-1]})
+        found = sorted(v for v in ks.values() if v is not None)
+        if not found and not np.all(nominal.ligament_force(lig) <= 0.0):
+            # No k reaches the US error here (a kinematically driven ligament): run the
+            # paper's Table 5 stiffnesses instead, labelled as such.
+            found = [k for k in PAPER_US_K.get(nominal.variant, {}).get(lig, ())]
+            tag = " (paper Table 5 k)"
+        else:
+            tag = ""
+        for k in found:
+            pert = squat(model, flex, theta=_k_theta(plist, lig, k, model), x0=x0,
+                         variant=nominal.variant)
+            label = f"{lig} k={k:.0f} N{tag}"
+            curves[label] = pert.kinematics()
+            rows += _rows(nominal, pert, label)
+    col = [p.name for p in plist].index("implant_rotation")
+    for sign in (-1, +1):
+        theta = np.zeros(len(plist))
+        theta[col] = sign * np.radians(IMPLANT_IE_DEG)
+        pert = squat(model, flex, theta=theta, x0=x0, variant=nominal.variant)
+        label = f"implant IE {sign * IMPLANT_IE_DEG:+.1f} deg"
+        curves[label] = pert.kinematics()
+        rows += _rows(nominal, pert, label)
+    return {"table5": pd.DataFrame(t5), "table6": pd.DataFrame(rows), "curves": curves}
+
+
+def _rows(nominal: Squat, pert: Squat, label: str) -> list[dict]:
+    d = kinematic_differences(nominal, pert)
+    return [{"variant": nominal.variant, "perturbation": label, **r} for r in
+            d.to_dict("records")]
+
+
+def table3(models: dict[str, Model], squats: dict[str, Squat]) -> pd.DataFrame:
+    """Ligament parameters per variant (seed 001 Table 3) with the generic slack lengths."""
+    rows = []
+    for variant, model in models.items():
+        s = model.structure
+        for lig, bundles in LIGAMENTS.items():
+            idx = [s.element_names.index(b) for b in bundles]
+            rows.append({
+                "variant": variant, "ligament": lig, "bundles": len(bundles),
+                "eps_r": float(model.params["element_reference_strain"][idx[0]]),
+                "k_N": float(np.sum(model.params["law_stiffness"][idx])),
+                "slack_length_mm": float(np.mean(squats[variant].out["slack"][idx]) * 1e3),
+                "max_force_N": float(squats[variant].ligament_force(lig).max()),
+                "slack_all_squat": bool(np.all(squats[variant].ligament_force(lig) <= 0))})
+    return pd.DataFrame(rows)
+
+
+def post_cam_engagement_deg(result: Squat) -> float | None:
+    """First flexion (deg, linear between frames) where the post-cam force exceeds 1 N."""
+    f = result.out["contact"][:, CONTACTS.index("post_cam")]
+    on = np.flatnonzero(f > 1.0)
+    if on.size == 0:
+        return None
+    k = int(on[0])
+    if k == 0:
+        return float(np.degrees(result.flexion[0]))
+    a, b = np.degrees(result.flexion[k - 1:k + 1])
+    return float(a + (b - a) * (1.0 - f[k - 1]) / (f[k] - f[k - 1]))
+
+
+def run_study(frames: int = FRAMES, variants: tuple[str, ...] = tuple(VARIANTS),
+              fit: bool = True) -> dict[str, Any]:
+    """Every result of the reproduction, in memory (``ligsim reproduce knee-tka`` writes it)."""
+    import time
+
+    t0 = time.perf_counter()
+    flex = flexion_grid(frames)
+    models = {v: load_variant(v) for v in variants}
+    squats = {v: squat(models[v], flex, variant=v) for v in variants}
+    t_squat = time.perf_counter()
+    sens = {v: sensitivity(models[v], squats[v]) for v in variants}
+    t_sens = time.perf_counter()
+    out = {"flexion_deg": flex, "models": models, "squats": squats, "sensitivity": sens,
+           "heat_maps": {v: heat_map(squats[v]) for v in variants},
+           "table3": table3(models, squats),
+           "timing_s": {"squats_incl_compile": t_squat - t0, "sensitivity": t_sens - t_squat}}
+    if fit and "balanced" in models:
+        data = synthetic_measurements(models["balanced"], flex)
+        fitted = fit_stiffness(models["balanced"], data, variant="balanced-fit")
+        out["fit"] = {"data": data, **fitted,
+                      "nominal_validation": validation_table(squats["balanced"], data)}
+        out["timing_s"]["fit"] = time.perf_counter() - t_sens
+    out["timing_s"]["total"] = time.perf_counter() - t0
+    return out

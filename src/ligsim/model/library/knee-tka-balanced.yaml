@@ -686,8 +686,9 @@ metadata:
       femur); hamstring paths assumed
     quadriceps bundles: 'one cable over the clamp: medial, central, lateral bundle tensions T, 2T, T (one
       actuator, as the rig''s one clamp)'
-    passive quadriceps: alpha * exp(beta * excursion_mm), excursion = shortening ... lengthening of the
-      cable from the 35 deg start (beta unit unstated in the seed); bookkeeping only
+    passive quadriceps: 'alpha * exp(beta * excursion_mm), excursion = the clamp to patella length change
+      from the 35 deg start (cable length change / 4; beta''s unit is unstated in the seed); bookkeeping
+      only: the solved tension is the total'
     lax LCL: n/a
   alpha_N: 85.0
   beta_per_mm: 0.05

@@ -1,0 +1,221 @@
+"""Tables, ``summary.json`` and ``report.md`` of the seed 001 knee-TKA reproduction.
+
+The paper's numbers below are copied from seed 001 (Tables 4-6) as carried in
+``shared/data/seed001_table4_validation.csv``, ``seed001_table6_sensitivity.csv`` and
+``seed001_parameters.csv`` (rows T5); they are printed beside ligsim's, never used in a
+computation.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+__all__ = ["PAPER_TABLE5", "PAPER_TABLE6", "write_outputs"]
+
+#: Seed 001 Table 5 (k in N for the US strain error): specimen -> ligament -> range.
+PAPER_TABLE5 = {"1 (balanced)": {"MCL": "360-440", "LCL": "280-1250"},
+                "2 (lax)": {"MCL": "650-745", "LCL": "/"}}
+#: Seed 001 Table 6, mean +- SD over the squat of (optimal - perturbed): column -> dof -> str.
+PAPER_TABLE6 = {
+    "S1 k_MCL 360": ("-0.03±0.03", "0.26±0.22", "-0.02±0.03", "-0.02±0.07", "0.02±0.01"),
+    "S1 k_MCL 440": ("0.04±0.03", "-0.29±0.12", "0±0.30", "0.02±0.06", "0.02±0.01"),
+    "S1 k_LCL 280": ("-0.01±0.03", "-0.61±1.06", "-0.1±0.19", "0.08±0.14", "0.05±0.03"),
+    "S1 k_LCL 1250": ("0.01±0.04", "0.73±0.87", "0.1±0.20", "-0.07±0.14", "-0.02±0.01"),
+    "S2 k_MCL 650": ("0.08±0.07", "-0.28±0.25", "-0.05±0.02", "-0.03±0.07", "0.01±0.02"),
+    "S2 k_MCL 745": ("-0.06±0.05", "0.27±0.18", "0.03±0.02", "0.02±0.07", "0.02±0.02"),
+    "S1 implant IE -3.2": ("0.01±0.10", "-1.51±0.25", "-0.02±0.27", "0.70±0.13", "-0.06±0.23"),
+    "S1 implant IE +3.2": ("-0.02±0.01", "1.56±0.22", "0.04±0.17", "-0.70±0.12", "0.06±0.20"),
+    "S2 implant IE -3.2": ("0.49±0.12", "-1.86±0.42", "-0.27±0.14", "0.62±0.12", "0.04±0.14"),
+    "S2 implant IE +3.2": ("-0.45±0.12", "1.95±0.37", "0.22±0.27", "-0.61±0.12", "0±0.20"),
+}
+PAPER_TABLE4 = {"vv_deg": (0.44, 0.85), "ie_deg": (0.56, 0.15), "ap_mm": (2.62, 0.96),
+                "ml_mm": (0.50, 0.0), "is_mm": (2.01, 0.99), "quad_N": (83.0, 0.99)}
+DOFS = ("VV", "IE", "AP", "ML", "IS")
+
+
+def _tables(result: dict[str, Any]) -> dict[str, pd.DataFrame]:
+    from ligsim.studies.knee_tka import squat_table
+
+    tabs = {"squat": pd.concat([squat_table(s) for s in result["squats"].values()],
+                               ignore_index=True),
+            "sensitivity": pd.concat([v["table6"] for v in result["sensitivity"].values()],
+                                     ignore_index=True)[
+                ["variant", "perturbation", "dof", "mean", "sd", "unit"]],
+            "table3_ligaments": result["table3"],
+            "table5_stiffness": pd.concat([v["table5"] for v in result["sensitivity"].values()],
+                                          ignore_index=True)}
+    for variant, hm in result["heat_maps"].items():
+        tabs[f"heat_map_{variant}"] = hm.rename_axis("parameter").reset_index()
+    if "fit" in result:
+        fit = result["fit"]
+        tabs["synthetic_measurements"] = fit["data"]
+        v = fit["validation"].assign(model="fitted")
+        n = fit["nominal_validation"].assign(model="nominal (Table 3 k)")
+        tabs["table4_fit_validation_synthetic"] = pd.concat([n, v], ignore_index=True)
+    return tabs
+
+
+def _md(df: pd.DataFrame) -> str:
+    """A markdown table of a DataFrame (no optional dependency)."""
+    head = "| " + " | ".join(map(str, df.columns)) + " |"
+    rule = "|" + "---|" * len(df.columns)
+    rows = ["| " + " | ".join(str(v) for v in r) + " |" for r in df.itertuples(index=False)]
+    return "\n".join([head, rule, *rows])
+
+
+def _fmt(k: float | None) -> str:
+    return "/" if k is None or (isinstance(k, float) and np.isnan(k)) else f"{k:.0f}"
+
+
+def _summary(result: dict[str, Any]) -> dict[str, Any]:
+    from ligsim.studies.knee_tka import post_cam_engagement_deg
+
+    out: dict[str, Any] = {"study": "knee-tka (seed 001)", "generic_knee": True,
+                           "frames": len(result["flexion_deg"]),
+                           "flexion_range_deg": [float(result["flexion_deg"][0]),
+                                                 float(result["flexion_deg"][-1])],
+                           "timing_s": {k: round(v, 2) for k, v in result["timing_s"].items()}}
+    for variant, sq in result["squats"].items():
+        t5 = result["sensitivity"][variant]["table5"]
+        t6 = result["sensitivity"][variant]["table6"]
+        ie = t6[t6.dof == "IE"]
+        us = ie[~ie.perturbation.str.startswith("implant")]
+        imp = ie[ie.perturbation.str.startswith("implant")]
+        out[variant] = {
+            "post_cam_engagement_deg": post_cam_engagement_deg(sq),
+            "quad_N_range": [float(sq.quadriceps().min()), float(sq.quadriceps().max())],
+            "k_for_us_error_N": {r.ligament: [_fmt(r.k_for_minus_N), _fmt(r.k_for_plus_N)]
+                                 for r in t5.itertuples()},
+            "max_abs_mean_dIE_us_deg": float(us["mean"].abs().max()) if len(us) else None,
+            "max_abs_mean_dIE_implant_deg": float(imp["mean"].abs().max()),
+            "max_abs_mean_dML_implant_mm": float(
+                t6[(t6.dof == "ML") & t6.perturbation.str.startswith("implant")]["mean"]
+                .abs().max()),
+        }
+    if "fit" in result:
+        out["fit_synthetic"] = {"true_k_N": _true_k(), "fitted_k_N": {
+            k: round(v, 2) for k, v in result["fit"]["k"].items()}, "standard_error_N": {
+            k: round(v, 2) for k, v in result["fit"]["k_se"].items()}, "data": "SYNTHETIC"}
+    return out
+
+
+def _true_k() -> dict[str, float]:
+    from ligsim.studies.knee_tka import SYNTHETIC_TRUE_K
+
+    return dict(SYNTHETIC_TRUE_K)
+
+
+def _table6_md(tabs: dict[str, pd.DataFrame]) -> list[str]:
+    sens = tabs["sensitivity"]
+    lines = ["| variant | perturbation | " + " | ".join(f"Δ{d}" for d in DOFS) + " |",
+             "|---|---|" + "---|" * len(DOFS)]
+    for (variant, pert), g in sens.groupby(["variant", "perturbation"], sort=False):
+        cells = [f"{r['mean']:.2f} ± {r['sd']:.2f}" for _, r in g.set_index("dof").loc[
+            list(DOFS)].iterrows()]
+        lines.append(f"| {variant} | {pert} | " + " | ".join(cells) + " |")
+    lines += ["", "Paper (seed 001 Table 6; specimens 1 and 2):", "",
+              "| column | " + " | ".join(f"Δ{d}" for d in DOFS) + " |",
+              "|---|" + "---|" * len(DOFS)]
+    lines += [f"| {k} | " + " | ".join(v) + " |" for k, v in PAPER_TABLE6.items()]
+    return lines
+
+
+def _report(result: dict[str, Any], tabs: dict[str, pd.DataFrame], summary: dict) -> str:
+    t5 = tabs["table5_stiffness"]
+    lines = [
+        "# knee-tka: seed 001 reproduction (post-TKA squat, US strain error vs implant "
+        "malrotation)", "",
+        "**ligsim's knee is generic, not the paper's two specimens.** Its attachments are "
+        "lenhart2015's (a natural knee), its posterior-stabilised implant is assumed "
+        "(CAMS Mplus and Grand Challenge radii; Genesis II geometry is not public), its "
+        "ligament k and eps_r are the paper's Table 3. `balanced` takes specimen 1's values, "
+        "`lax` specimen 2's with the LCL made slack all squat long (an ASSUMPTION on its "
+        "reference strain). Numbers are comparable in kind and order of magnitude only.", "",
+        "Inputs: published (seed 001 Tables 2-3, eq. 1, eq. 5, protocol; CAMS/GC6 radii; "
+        "lenhart2015 attachments) and ASSUMPTIONS listed in each model file's metadata "
+        "(implant post/cam, trochlea, rig lengths, quadriceps clamp, hamstring paths, "
+        "patellar rotation springs). The fitting demo uses **SYNTHETIC** data generated by "
+        "ligsim.", "",
+        "## Squat", "",
+        f"Quasi-static sweep of {summary['frames']} frames from "
+        f"{summary['flexion_range_deg'][0]:.0f} to {summary['flexion_range_deg'][1]:.0f} deg, "
+        "90 N vertical ankle load, hamstrings 50 N each, quadriceps solved as the actuator "
+        "(its passive α·exp(β·excursion) + preload + PID split is bookkeeping: at "
+        "equilibrium only the total matters). `tables/squat.csv` has every frame.", ""]
+    for variant in result["squats"]:
+        s = summary[variant]
+        lines.append(f"- {variant}: post-cam engages at "
+                     f"{_fmt(s['post_cam_engagement_deg'])} deg (target 60-90 deg); "
+                     f"quadriceps {s['quad_N_range'][0]:.0f}-{s['quad_N_range'][1]:.0f} N "
+                     "(paper: mean about 1040 N and 775 N).")
+    lines += ["", "## Table 3 equivalent (ligament parameters)", "",
+              _md(tabs["table3_ligaments"].round(3)), "",
+              "## Table 5 equivalent (k for the US strain error, inverse problem with "
+              "implicit derivatives)", "",
+              "| variant | ligament | strain change | k nominal (N) | k range (N) | paper |",
+              "|---|---|---|---|---|---|"]
+    paper_key = {"balanced": "1 (balanced)", "lax": "2 (lax)"}
+    for r in t5.itertuples():
+        lo, hi = r.k_for_plus_N, r.k_for_minus_N   # a softer ligament strains more
+        rng = f"{_fmt(lo)}-{_fmt(hi)}" if lo is not None or hi is not None else "/"
+        paper = PAPER_TABLE5.get(paper_key.get(r.variant, ""), {}).get(r.ligament, "")
+        lines.append(f"| {r.variant} | {r.ligament} | ±{100 * r.strain_change:.2f} % | "
+                     f"{r.k_nominal_N:.0f} | {rng} | {paper} |")
+    lines += ["", "k for +Δ strain first, then for −Δ; '/' where the ligament is slack all "
+              "squat long or no k in (0, 20 k0] reaches the change. In ligsim's generic "
+              "knee the collaterals carry 0-25 N and their strain follows the implant-driven "
+              "kinematics: halving the MCL's k changes its squat-mean strain by only "
+              "0.004 %, so the US errors (0.27 %, 0.57 %) are out of reach. Table 6 then "
+              "runs the paper's Table 5 stiffnesses, labelled '(paper Table 5 k)'.", "",
+              "Implant rows: the ML sign depends on where the baseplate rotation pivots "
+              "(here the insert centre, 6 mm anterior of the tibial origin); the paper's "
+              "pivot is not stated.", "",
+              "## Table 6 equivalent (mean ± SD over the squat of nominal − perturbed; deg, "
+              "mm)", "", *_table6_md(tabs), "",
+              "## Local sensitivity (beyond the paper)", "",
+              "Squat-mean derivative of each output times a parameter step (implicit "
+              "derivatives, autodiff): `tables/heat_map_*.csv`, `figures/heat_map_*.png`.", ""]
+    if "fit" in result:
+        lines += ["## Table 4 equivalent: fitting on SYNTHETIC data", "",
+                  f"Synthetic measured squat: the balanced model with k {_true_k()} N plus "
+                  "noise (SYNTHETIC, `tables/synthetic_measurements.csv`). Fitted k: "
+                  f"{summary['fit_synthetic']['fitted_k_N']} N, standard errors "
+                  f"{summary['fit_synthetic']['standard_error_N']} N. In this generic knee "
+                  "the collaterals barely move the squat kinematics (the heat map: about "
+                  "0.0005-0.006 deg of IE per 10 % of k), so noise of 0.05-0.1 deg / mm "
+                  "leaves their k poorly identifiable; noise-free synthetic data are "
+                  "recovered to 0.1 % (tests/test_knee_tka.py).", "",
+                  _md(tabs["table4_fit_validation_synthetic"].round(3)),
+                  "", "Paper Table 4 (specimen 1, real data): " + ", ".join(
+                      f"{k} RMSE {v[0]} ρ {v[1]}" for k, v in PAPER_TABLE4.items()), ""]
+    lines += ["## Timing", "", json.dumps(summary["timing_s"]), ""]
+    return "\n".join(lines)
+
+
+def write_outputs(result: dict[str, Any], out_dir: str | Path) -> dict[str, Any]:
+    """Write ``tables/*.csv``, ``summary.json`` and ``report.md``; return the summary."""
+    out_dir = Path(out_dir)
+    (out_dir / "tables").mkdir(parents=True, exist_ok=True)
+    tabs = _tables(result)
+    for name, df in tabs.items():
+        path = out_dir / "tables" / f"{name}.csv"
+        if name == "synthetic_measurements":
+            path.write_text("# SYNTHETIC data generated by ligsim (not measured)\n"
+                            + df.to_csv(index=False))
+        else:
+            df.to_csv(path, index=False)
+    summary = _summary(result)
+    (out_dir / "summary.json").write_text(json.dumps(summary, indent=2, default=_json))
+    (out_dir / "report.md").write_text(_report(result, tabs, summary))
+    return summary
+
+
+def _json(x: Any) -> Any:
+    if isinstance(x, np.generic):
+        return x.item()
+    raise TypeError(f"not JSON serialisable: {type(x)}")

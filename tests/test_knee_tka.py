@@ -1,0 +1,164 @@
+"""Seed 001 knee-TKA: model, squat equilibrium, implicit derivatives, inverse problem, fit.
+
+Every solve goes through one compiled function (``knee_tka._core``) for one batch size, so
+the module compiles once (~1-2 min on 2 cores) and then runs in seconds.
+"""
+
+from __future__ import annotations
+
+import jax.numpy as jnp
+import numpy as np
+import pandas as pd
+import pytest
+
+from ligsim._errors import LigError
+from ligsim.contact import contact_reports
+from ligsim.model.kinematics import body_poses, element_lengths, slack_lengths
+from ligsim.studies import knee_tka as K
+
+FLEX = np.array([35.0, 50.0, 65.0, 80.0, 95.0, 110.0])   # deg; small for runtime
+#: Seed 001 Table 3 (shared/data/seed001_parameters.csv, rows T3): eps_r and k (N).
+TABLE3 = {"balanced": {"MCL": (0.04, 400), "LCL": (0.08, 650), "MPFL": (0.08, 6000),
+                       "LPFL": (0.06, 3000), "PL": (-0.25, 25000)},
+          "lax": {"MCL": (0.04, 700), "MPFL": (0.08, 6000), "LPFL": (0.06, 3000),
+                  "PL": (-0.25, 20000)}}
+
+
+@pytest.fixture(scope="module")
+def models():
+    return {v: K.load_variant(v) for v in K.VARIANTS}
+
+
+@pytest.fixture(scope="module")
+def nominal(models):
+    return K.squat(models["balanced"], FLEX, variant="balanced")
+
+
+def _params(model):
+    return {k: jnp.asarray(v) for k, v in model.params.items()}
+
+
+@pytest.mark.parametrize("variant", list(K.VARIANTS))
+def test_reference_pose_is_seated_with_table3_ligaments(models, variant):
+    m = models[variant]
+    s, p = m.structure, _params(m)
+    q = jnp.zeros(len(s.coordinate_names))
+    overlap = np.asarray(contact_reports(s.contacts, p, *body_poses(s, p, q)))
+    # Femoral component seated in the insert and the dome on the groove: zero overlap.
+    np.testing.assert_allclose(overlap[[0, 1, 3]], 0.0, atol=1e-9)
+    assert overlap[2] < -5e-3   # post and cam far apart in extension
+    lengths, slack = np.asarray(element_lengths(s, p, q)), np.asarray(slack_lengths(s, p))
+    for lig, (eps_r, k) in TABLE3[variant].items():
+        idx = [s.element_names.index(b) for b in K.LIGAMENTS[lig]]
+        # L0 = L_r / (1 + eps_r) at the reference pose (seed 001 eq. 3).
+        np.testing.assert_allclose(slack[idx], lengths[idx] / (1 + eps_r), rtol=1e-12)
+        assert np.sum(m.params["law_stiffness"][idx]) == pytest.approx(k)
+
+
+def test_squat_is_an_equilibrium_of_the_rig(models, nominal):
+    assert np.all(nominal.out["status"] == 0)
+    # The Grood-Suntay flexion channel is the prescribed knee flexion.
+    np.testing.assert_allclose(nominal.channel("knee.flexion"), np.radians(FLEX), atol=1e-12)
+    # Quadriceps and hamstrings act inside the leg (hip assembly = femur), the ankle load is
+    # vertical through the hip line: moment balance about the hip leaves no AP reaction at
+    # the ankle, so the ankle sits on the hip's vertical line.
+    np.testing.assert_allclose(nominal.channel("ankle_ap"), 0.0, atol=1e-9)
+    names = nominal.model.structure.element_names
+    np.testing.assert_allclose(nominal.out["forces"][:, names.index("hamstring_medial")], 50.0)
+    assert np.all(np.abs(nominal.out["residual"]) < 1e-5)
+    table = K.squat_table(nominal)
+    assert list(table.columns[:7]) == ["variant", "flexion_deg", "vv_deg", "ie_deg", "ap_mm",
+                                       "ml_mm", "is_mm"]
+    # The PID share is what is left of the solved tension: the parts add up.
+    np.testing.assert_allclose(table.quad_passive_N + table.quad_preload_N + table.quad_pid_N,
+                               table.quad_N, rtol=1e-12)
+    assert np.all(table.quad_N > 0)
+
+
+def test_post_cam_engages_between_60_and_90_deg(nominal):
+    force = nominal.out["contact"][:, K.CONTACTS.index("post_cam")]
+    assert np.all(force[FLEX <= 65] == 0.0)
+    assert np.all(force[FLEX >= 95] > 10.0)
+    assert 60.0 <= K.post_cam_engagement_deg(nominal) <= 90.0
+
+
+@pytest.mark.parametrize("name, h", [("k_MCL", 20.0), ("k_LCL", 30.0),
+                                     ("implant_rotation", np.radians(0.2)),
+                                     ("insert_thickness", 1e-4)])
+def test_implicit_derivatives_match_central_differences(models, nominal, name, h):
+    m = models["balanced"]
+    col = [p.name for p in nominal.params].index(name)
+    x0 = K._solution(nominal)
+    theta = np.zeros(len(nominal.params))
+    plus = K.squat(m, FLEX, theta=theta + h * np.eye(len(theta))[col], x0=x0)
+    minus = K.squat(m, FLEX, theta=theta - h * np.eye(len(theta))[col], x0=x0)
+    channels = [nominal.model.structure.measure_channels.index(ch)
+                for ch, _ in K.KINEMATICS.values()]
+    fd = (plus.out["measures"] - minus.out["measures"])[:, channels] / (2 * h)
+    auto = nominal.jac["measures"][:, channels, col]
+    # Per channel, relative to its largest derivative over the squat (floor: 1e-3 of the
+    # largest of all, for channels the parameter barely moves).
+    scale = np.maximum(np.max(np.abs(auto), axis=0), 1e-3 * np.max(np.abs(auto)))
+    np.testing.assert_allclose(auto / scale, fd / scale, atol=2e-3)
+
+
+def test_inverse_problem_recovers_the_stiffness_of_a_strain_change(models, nominal):
+    # Closed loop: the mean LCL strain change produced by k = 500 N (forward solve) must be
+    # met by the Newton inverse (implicit derivatives as g') at k = 500 N.
+    m = models["balanced"]
+    x0 = K._solution(nominal)
+    forward = K.squat(m, FLEX, theta=K._k_theta(nominal.params, "LCL", 500.0, m), x0=x0)
+    change = forward.ligament_strain("LCL").mean() - nominal.ligament_strain("LCL").mean()
+    assert change > 0   # a softer LCL strains more
+    k = K.stiffness_for_strain_change(m, nominal, "LCL", change)
+    assert k == pytest.approx(500.0, rel=1e-4)
+    # The US error itself is out of reach in this generic knee (kinematically driven LCL).
+    assert K.stiffness_for_strain_change(m, nominal, "LCL", K.US_STRAIN_ERROR["LCL"]) is None
+
+
+def test_slack_lcl_of_the_lax_knee_has_no_us_stiffness(models):
+    lax = K.squat(models["lax"], FLEX, variant="lax")
+    assert np.all(lax.ligament_force("LCL") == 0.0)
+    assert K.stiffness_for_strain_change(models["lax"], lax, "LCL", 0.0057) is None
+
+
+def test_fit_recovers_synthetic_stiffnesses(models):
+    m = models["balanced"]
+    data = K.synthetic_measurements(m, FLEX, noise=False)
+    assert data["synthetic"].all()
+    fit = K.fit_stiffness(m, data)
+    for lig, k in K.SYNTHETIC_TRUE_K.items():
+        assert fit["k"][lig] == pytest.approx(k, rel=1e-3)
+    val = fit["validation"].set_index("quantity")
+    assert val.loc["ie_deg", "rmse"] < 1e-3
+
+
+def test_kinematics_csv_needs_its_columns(tmp_path):
+    path = tmp_path / "bad.csv"
+    pd.DataFrame({"flexion_deg": [35.0], "vv_deg": [0.0]}).to_csv(path, index=False)
+    with pytest.raises(LigError, match="columns: must include"):
+        K.read_kinematics_csv(path)
+    good = tmp_path / "good.csv"
+    pd.DataFrame({c: [0.0] for c in K.CSV_COLUMNS} | {"synthetic": [True]}).to_csv(
+        good, index=False)
+    assert len(K.read_kinematics_csv(good)) == 1
+
+
+def test_reproduce_writes_tables_figures_report(tmp_path):
+    # What `ligsim reproduce knee-tka` wires together, on fewer frames.
+    from ligsim.plot.knee_tka import make_figures
+    from ligsim.report.knee_tka import write_outputs
+
+    result = K.run_study(FLEX.size)
+    summary = write_outputs(result, tmp_path)
+    make_figures(result, tmp_path / "figures")
+    for name in ("summary.json", "report.md", "tables/squat.csv", "tables/sensitivity.csv",
+                 "tables/table3_ligaments.csv", "tables/table5_stiffness.csv",
+                 "figures/figure2_kinematics.png", "figures/figure3_sensitivity.png",
+                 "figures/heat_map_balanced.png"):
+        assert (tmp_path / name).is_file(), name
+    sens = pd.read_csv(tmp_path / "tables/sensitivity.csv")
+    assert list(sens.columns) == ["variant", "perturbation", "dof", "mean", "sd", "unit"]
+    assert "implant IE +3.2 deg" in set(sens.perturbation)
+    assert "generic" in (tmp_path / "report.md").read_text()
+    assert summary["balanced"]["k_for_us_error_N"]
