@@ -31,7 +31,8 @@ except ImportError:
 
 DATA = Path(__file__).with_name("data")
 LENHART_OSIM = DATA / "lenhart2015_knee_ligaments.osim"
-LENHART_CSV = Path("/work/shared/data/lenhart2015_knee_ligaments.csv")
+# The shared data sit beside the checkout (../shared), in CI as in development.
+LENHART_CSV = Path(__file__).resolve().parents[2] / "shared/data/lenhart2015_knee_ligaments.csv"
 ANKLE = Path(ligsim.__file__).parent / "model" / "library" / "ankle-robot-3dof.yaml"
 RTOL = 1e-9
 

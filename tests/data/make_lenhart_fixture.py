@@ -4,11 +4,11 @@ Run from the repository root (needs the ``opensim`` package)::
 
     python tests/data/make_lenhart_fixture.py
 
-Source of every ligament number: ``/work/shared/data/lenhart2015_knee_ligaments.csv``
+Source of every ligament number: ``../shared/data/lenhart2015_knee_ligaments.csv``
 (columns p1_*, p2_*, linear_stiffness, slack_length, transition_strain; its ``source``
 column: clnsmith/opensim-jam ``models/lenhart2015/lenhart2015.osim`` @fb77705). The
 patella's default position (tx, ty, tz = 0.053, 0.005, 0.004 m) is from
-``/work/shared/data/README.md`` section 3.2 A (same source).
+``../shared/data/README.md`` section 3.2 A (same source).
 
 What the fixture leaves out or assumes, on purpose:
 
@@ -29,7 +29,7 @@ from __future__ import annotations
 import csv
 from pathlib import Path
 
-CSV = Path("/work/shared/data/lenhart2015_knee_ligaments.csv")
+CSV = Path(__file__).resolve().parents[3] / "shared/data/lenhart2015_knee_ligaments.csv"
 OUT = Path(__file__).with_name("lenhart2015_knee_ligaments.osim")
 BODIES = ("femur_distal_r", "tibia_proximal_r", "patella_r")
 PATELLA_DEFAULT_M = (0.053, 0.005, 0.004)
