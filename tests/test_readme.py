@@ -11,7 +11,7 @@ README = Path(__file__).resolve().parents[1] / "README.md"
 def test_readme_python_example_runs():
     code = re.search(r"```python\n(.*?)```", README.read_text(), re.S).group(1)
     namespace: dict = {}
-    exec(compile(code, str(README), "exec"), namespace)  # noqa: S102
+    exec(compile(code, str(README), "exec"), namespace)
     assert namespace["eq"].converged.all()
     assert namespace["injured"].element_names == ()
     assert namespace["out"]["forces"].shape == (2, 1)
