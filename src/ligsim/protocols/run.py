@@ -32,6 +32,8 @@ from ligsim.units import ANGLE_UNITS, LENGTH_UNITS
 __all__ = ["run_protocol"]
 
 _BISECTIONS = 30
+#: Relative tolerance on the limited channel at the end of a limited ramp.
+_LIMIT_TOL = 1e-10
 _MOMENT = {"N*m": 1.0, "N*mm": 1e-3}
 
 
@@ -122,21 +124,38 @@ class _Runner:
 
 
 def _bisect_limit(run: _Runner, start: _State, target: tuple[np.ndarray, np.ndarray],
-                  lo: np.ndarray, hi: np.ndarray, limit) -> tuple[np.ndarray, dict]:
-    """Load fraction in [lo, hi] where |channel| meets the limit, per condition."""
+                  lo: np.ndarray, hi: np.ndarray, limit,
+                  crossing: np.ndarray) -> tuple[np.ndarray, dict]:
+    """Load fraction in [lo, hi] where |channel| meets the limit, for ``crossing`` conditions.
+
+    Regula falsi with the Illinois modification on ``g(f) = |channel(f)| - limit``, which
+    brackets the root like bisection but converges superlinearly: a few batched solves
+    instead of tens.
+    """
     p0, l0 = start.prescribed, start.loads
     p1, l1 = target
-    x = start.x
-    out = None
+    bound = run.limit_si(limit)
+
+    def excess(f):
+        out = run.solve(p0 + f[:, None] * (p1 - p0), l0 + f[:, None] * (l1 - l0), start.x)
+        return np.abs(run.channel(out, limit.channel)) - bound, out
+
+    g_lo, _ = excess(lo)
+    g_hi, _ = excess(hi)
+    f, out = hi, None
     for _ in range(_BISECTIONS):
-        mid = 0.5 * (lo + hi)
-        out = run.solve(p0 + mid[:, None] * (p1 - p0), l0 + mid[:, None] * (l1 - l0), x)
-        over = np.abs(run.channel(out, limit.channel)) > run.limit_si(limit)
-        hi = np.where(over, mid, hi)
-        lo = np.where(over, lo, mid)
-    fraction = 0.5 * (lo + hi)
-    out = run.solve(p0 + fraction[:, None] * (p1 - p0), l0 + fraction[:, None] * (l1 - l0), x)
-    return fraction, out
+        f = np.where(g_hi != g_lo, hi - g_hi * (hi - lo) / (g_hi - g_lo), 0.5 * (lo + hi))
+        f = np.clip(f, np.minimum(lo, hi), np.maximum(lo, hi))
+        g, out = excess(f)
+        if np.all(np.abs(g[crossing]) <= _LIMIT_TOL * bound):
+            break
+        over = g > 0
+        # Illinois: halve the value kept at the end that did not move, to avoid stalling.
+        g_lo = np.where(over, g_lo * 0.5, g)
+        lo = np.where(over, lo, f)
+        g_hi = np.where(over, g, g_hi * 0.5)
+        hi = np.where(over, f, hi)
+    return f, out
 
 
 def run_protocol(
@@ -200,7 +219,7 @@ def run_protocol(
                     lo = np.full(len(labels), f_prev)
                     cut, cut_out = _bisect_limit(
                         run, _State(begin.prescribed, begin.loads, state.x, active),
-                        (target_p, target_l), lo, np.full(len(labels), f), step.limit)
+                        (target_p, target_l), lo, np.full(len(labels), f), step.limit, over)
                     frac = np.where(over, cut, frac)
                     out = _select(over, cut_out, out)
                     presc = begin.prescribed + frac[:, None] * (target_p - begin.prescribed)
