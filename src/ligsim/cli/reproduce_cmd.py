@@ -8,6 +8,7 @@ summary). Each writes ``summary.json``, ``tables/``, ``figures/`` and ``report.m
 from __future__ import annotations
 
 import argparse
+import importlib
 import sys
 from collections.abc import Callable
 from pathlib import Path
@@ -18,18 +19,20 @@ __all__ = ["STUDIES", "register", "register_study"]
 Study = Callable[[Path, bool], dict[str, Any]]
 
 
-def _ankle_torque(out_dir: Path, quiet: bool) -> dict[str, Any]:
-    """Seed 002: robot-driven 3-DOF ankle (issue 3)."""
-    from ligsim.plot.ankle_torque import make_figures
-    from ligsim.report.ankle_torque import write_outputs
-    from ligsim.studies.ankle_torque import run_study
+def _study(name: str) -> Study:
+    """The standard wiring: ``studies.<name>.run_study``, then its report and figures."""
+    module = name.replace("-", "_")
 
-    result = run_study()
-    summary = write_outputs(result, out_dir)
-    make_figures(result, out_dir / "figures")
-    if not quiet:
-        print(f"ankle-torque: wrote {out_dir}/summary.json, tables/, figures/, report.md")
-    return summary
+    def study(out_dir: Path, quiet: bool) -> dict[str, Any]:
+        result = importlib.import_module(f"ligsim.studies.{module}").run_study()
+        summary = importlib.import_module(f"ligsim.report.{module}").write_outputs(
+            result, out_dir)
+        importlib.import_module(f"ligsim.plot.{module}").make_figures(result, out_dir / "figures")
+        if not quiet:
+            print(f"{name}: wrote {out_dir}/summary.json, tables/, figures/, report.md")
+        return summary
+
+    return study
 
 
 def _ankle_ser(out_dir: Path, quiet: bool) -> dict[str, Any]:
@@ -49,25 +52,11 @@ def _ankle_ser(out_dir: Path, quiet: bool) -> dict[str, Any]:
     return summary
 
 
-def _knee_tka(out_dir: Path, quiet: bool) -> dict[str, Any]:
-    """Seed 001: post-TKA knee squat, fitting and sensitivity (issue 5)."""
-    from ligsim.plot.knee_tka import make_figures
-    from ligsim.report.knee_tka import write_outputs
-    from ligsim.studies.knee_tka import run_study
-
-    result = run_study()
-    summary = write_outputs(result, out_dir)
-    make_figures(result, out_dir / "figures")
-    if not quiet:
-        print(f"knee-tka: wrote {out_dir}/summary.json, tables/, figures/, report.md")
-    return summary
-
-
 #: Study name -> callable(out_dir, quiet) -> summary dict.
 STUDIES: dict[str, Study] = {
-    "ankle-torque": _ankle_torque,
+    "ankle-torque": _study("ankle-torque"),
     "ankle-ser": _ankle_ser,
-    "knee-tka": _knee_tka,
+    "knee-tka": _study("knee-tka"),
 }
 
 

@@ -1,9 +1,10 @@
 """Element forces, elastic energy and generalized forces of a model at one pose.
 
-Conservative elements (line elements, bushings, coordinate springs) enter through their
-total elastic energy ``V(q)``; their generalized forces are ``-dV/dq`` by autodiff, which
-makes the tangent stiffness exact and symmetric. External loads enter by virtual work,
-``Q = J_p^T F + J_w^T M``, so follower loads are handled too.
+Line elements, coordinate springs and loads enter the generalized forces in closed form
+(``Σ f_e r_e`` with geometric Jacobians; loads by virtual work ``J_p^T F + J_w^T M``, so
+follower loads are handled too); bushings and contacts as ``-dV/dq`` of their energy by
+autodiff. :func:`elastic_energy` is the total stored energy ``V(q)``, whose negative
+gradient equals the conservative part of :func:`generalized_forces` (tested).
 """
 
 from __future__ import annotations
@@ -31,7 +32,6 @@ __all__ = [
     "elastic_energy",
     "element_energies",
     "element_forces",
-    "external_generalized_forces",
     "generalized_forces",
     "generalized_forces_from_arms",
 ]
@@ -96,69 +96,20 @@ def _coordinate_energy(structure: Structure, params: Params, q: Array) -> Array:
     return jnp.sum(has * energy)
 
 
+def _frame_energy(structure: Structure, params: Params, poses: tuple[Array, Array]) -> Array:
+    """Energy (J) of the elements that act between body frames: bushings and contacts."""
+    energy = _bushing_energy(structure, params, poses)
+    if structure.contacts:
+        energy = energy + contact_energy(structure.contacts, params, *poses)
+    return energy
+
+
 def elastic_energy(structure: Structure, params: Params, q: Array, slack: Array) -> Array:
     """Total elastic energy (J) of line elements, bushings, contacts and coordinate springs."""
     lengths = element_lengths(structure, params, q)
     energy = jnp.sum(element_energies(structure, params, lengths, slack))
-    poses = body_poses(structure, params, q)
-    energy = energy + _bushing_energy(structure, params, poses)
-    if structure.contacts:
-        energy = energy + contact_energy(structure.contacts, params, *poses)
+    energy = energy + _frame_energy(structure, params, body_poses(structure, params, q))
     return energy + _coordinate_energy(structure, params, q)
-
-
-def _load_vectors(structure: Structure, params: Params, rot: Array, values: Array) -> Array:
-    """Each load's force or moment vector in ground, (n_loads, 3)."""
-    idx = jnp.asarray(structure.load_bodies, int)
-    d = params["load_direction"]
-    follower = jnp.asarray([f == "body" for f in structure.load_frames])[:, None]
-    d = jnp.where(follower, jnp.einsum("nij,nj->ni", rot[idx], d), d)
-    return values[:, None] * d
-
-
-def _virtual_work(structure: Structure, params: Params, q_virtual: Array, q: Array,
-                  load_values: Array) -> Array:
-    """Work of the loads, as set at ``q``, over a virtual displacement to ``q_virtual``.
-
-    Its gradient in ``q_virtual`` at ``q_virtual == q`` is ``J_p^T F + J_w^T M``: for a
-    moment, ``R(q_virtual) R(q)^T`` is ``I + skew(dθ)`` to first order.
-    """
-    idx = jnp.asarray(structure.load_bodies, int)
-    rot, _ = body_poses(structure, params, q)
-    rot_v, org_v = body_poses(structure, params, q_virtual)
-    vectors = _load_vectors(structure, params, rot, load_values)
-    points = jnp.einsum("nij,nj->ni", rot_v[idx], params["load_point"]) + org_v[idx]
-    turn = jnp.einsum("nik,njk->nij", rot_v[idx], rot[idx])
-    angles = 0.5 * jnp.stack([turn[:, 2, 1] - turn[:, 1, 2], turn[:, 0, 2] - turn[:, 2, 0],
-                              turn[:, 1, 0] - turn[:, 0, 1]], axis=1)
-    is_force = jnp.asarray([k == "force" for k in structure.load_kinds])[:, None]
-    return jnp.sum(vectors * jnp.where(is_force, points, angles))
-
-
-def external_generalized_forces(
-    structure: Structure, params: Params, q: Array, load_values: Array
-) -> Array:
-    """Generalized forces of the named loads by virtual work, shape (n_coords,).
-
-    ``load_values`` (n_loads,) are in N (forces) or N·m (moments). Differentiating this in
-    ``q`` includes the turning of follower loads.
-    """
-    if not structure.load_names:
-        return jnp.zeros_like(q)
-    return jax.grad(_virtual_work, argnums=2)(structure, params, q, q, load_values)
-
-
-def _contact_and_bushing_forces(structure: Structure, params: Params, q: Array) -> Array:
-    """``-dV/dq`` of the bushings and contacts, the elements without closed-form arms."""
-
-    def energy(x):
-        poses = body_poses(structure, params, x)
-        total = _bushing_energy(structure, params, poses)
-        if structure.contacts:
-            total = total + contact_energy(structure.contacts, params, *poses)
-        return total
-
-    return -jax.grad(energy)(q)
 
 
 def _load_forces(structure: Structure, params: Params, q: Array, load_values: Array) -> Array:
@@ -190,7 +141,8 @@ def generalized_forces_from_arms(
             params["coordinate_quadratic"])
         total = total + has * spring
     if structure.bushing_names or structure.contacts:
-        total = total + _contact_and_bushing_forces(structure, params, q)
+        energy = lambda x: _frame_energy(structure, params, body_poses(structure, params, x))  # noqa: E731
+        total = total - jax.grad(energy)(q)
     if structure.load_names:
         total = total + _load_forces(structure, params, q, load_values)
     return total
@@ -202,7 +154,7 @@ def generalized_forces(
     """Total generalized force on every coordinate (N or N·m), shape (n_coords,).
 
     Equal to ``-dV/dq`` of :func:`elastic_energy` plus the virtual work of the loads
-    (:func:`external_generalized_forces`), computed mostly in closed form because the
+    (``J_p^T F + J_w^T M``), computed mostly in closed form because the
     solver differentiates it once more for its tangent stiffness. At equilibrium it
     vanishes on the free coordinates; on a prescribed coordinate, its negative is the
     reaction the drive must supply.
