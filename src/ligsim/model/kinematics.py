@@ -152,7 +152,7 @@ def landmark_positions(structure: Structure, params: Params, q: Array) -> Array:
     return _to_ground(poses, structure.landmark_bodies, params["landmark_position"])
 
 
-def _segments(structure: Structure) -> tuple[Array, Array, Array]:
+def _segments(structure: Structure) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Start and end point indices of every segment, and the segment-summing matrix.
 
     The (n_elements, n_segments) 0/1 matrix sums segments into elements: a matmul, since
@@ -167,7 +167,7 @@ def _segments(structure: Structure) -> tuple[Array, Array, Array]:
             owner.append(e)
     summing = np.zeros((len(structure.element_names), len(owner)))
     summing[owner, np.arange(len(owner))] = 1.0
-    return jnp.asarray(starts, int), jnp.asarray(ends, int), jnp.asarray(summing)
+    return np.asarray(starts, int), np.asarray(ends, int), summing
 
 
 def element_lengths(structure: Structure, params: Params, q: Array) -> Array:

@@ -19,9 +19,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from ligsim._errors import ConvergenceError, ProtocolError
-from ligsim.model.forces import element_forces, generalized_forces
-from ligsim.model.kinematics import element_lengths, measures, slack_lengths
+from ligsim.model.forces import element_forces
+from ligsim.model.kinematics import element_lengths, measures, moment_arms, slack_lengths
 from ligsim.model.model import Model, Structure
+from ligsim.model.statics import forces_and_stiffness, generalized_forces
 from ligsim.solvers.newton import NewtonOptions, Status, newton_solve
 from ligsim.solvers.result import Equilibrium
 
@@ -67,6 +68,8 @@ _generalized_forces = jax.jit(generalized_forces, static_argnums=0)
 _lengths = jax.jit(element_lengths, static_argnums=0)
 _forces = jax.jit(element_forces, static_argnums=0)
 _measures = jax.jit(measures, static_argnums=0)
+_forces_and_stiffness = jax.jit(forces_and_stiffness, static_argnums=0)
+_moment_arms = jax.jit(moment_arms, static_argnums=0)
 
 
 def _jnp_params(params: Mapping[str, Array]) -> dict[str, Array]:
@@ -95,13 +98,22 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0):
         q, p = state_of(x)
         return _generalized_forces(structure, p, q, load_values, slack)[equations]
 
+    def linearize(x):
+        q, p = state_of(x)
+        total, stiffness = _forces_and_stiffness(structure, p, q, load_values, slack)
+        jac = stiffness[equations][:, free]
+        if options.actuators:  # dQ/dT of a constant-force element is its moment arm
+            arms = _moment_arms(structure, p, q)[act_elements][:, equations]
+            jac = jnp.concatenate([jac, arms.T], axis=1)
+        return total[equations], jac
+
     rotation = jnp.asarray([structure.coordinate_types[i] == "rotation" for i in balanced])
     tol = jnp.where(rotation, options.tol_moment, options.tol_force)
     limit = jnp.where(rotation, options.newton.max_rotation_step,
                       options.newton.max_translation_step)
     limit = limit.at[n_free:].set(1e4)  # actuator tension may move by up to 10 kN per step
     if balanced:
-        solve = lambda f, x: newton_solve(f, x, tol, limit, options.newton)  # noqa: E731
+        solve = lambda f, x: newton_solve(f, x, tol, limit, options.newton, linearize)  # noqa: E731
         tangent = lambda g, y: jnp.linalg.solve(jax.jacfwd(g)(y), y)  # noqa: E731
         x, info = jax.lax.custom_root(residual, x0, solve, tangent, has_aux=True)
     else:

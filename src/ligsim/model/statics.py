@@ -1,0 +1,289 @@
+r"""Generalized forces and their tangent stiffness from body wrenches (screw theory).
+
+Every coordinate ``c`` has a twist in ground, ``ξ_c = (ω_c, v_c)``: a rotation about the
+axis ``ω_c`` through ``o_c`` has ``v_c = o_c × ω_c``, a translation along ``a_c`` has
+``ω_c = 0, v_c = a_c``, so a point ``p`` of a body that ``c`` moves has velocity
+``dp/dq_c = ω_c × p + v_c``. Point forces and moments on a body sum to a wrench about the
+ground origin, ``(M, F)``, and ``Q_c = Σ_bodies ω_c·M + v_c·F``: no per-point Jacobians.
+
+The tangent stiffness ``K = dQ/dq`` (``K[i, j] = dQ_i/dq_j``) is, in closed form:
+
+* line elements: ``-Σ_e k_e r_e r_e^T`` (``k_e = df/dL``, ``r_e`` moment arms) and the string
+  term ``-Σ_s (f_s/ℓ_s) (G_s^T G_s - g_s g_s^T)`` of every segment (``G_s = d(p_b - p_a)/dq``,
+  ``g_s = G_s^T u_s``);
+* point forces held fixed, summed per body as ``Σ F``, ``S = Σ p F^T``:
+  ``d²p/dq_a dq_b = ω_a × dp/dq_b`` for ``a`` at or before ``b`` along the chain gives
+  ``X[a, b] = ω_a^T S ω_b - (ω_a·ω_b) tr S + ω_a·(v_b × F)``, symmetric;
+* moments: each axis turns with the rotations before it, ``dω_b/dq_a = ω_a × ω_b``;
+* follower loads turn with their body, ``dF/dq_a = ω_a × F``;
+* coordinate springs: their diagonal; bushings and contacts: ``-d²V/dq²`` by autodiff.
+
+Everything is for one pose: batch with ``vmap``. Cheaper than autodiff because nothing of
+size (points × coordinates × coordinates) is formed.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from ligsim.laws.coordinate import quadratic_coordinate_stiffness
+from ligsim.model.forces import _frame_energy, element_forces
+from ligsim.model.kinematics import _forward, _moves, _segments, body_poses
+from ligsim.model.model import Structure
+
+__all__ = ["forces_and_stiffness", "generalized_forces"]
+
+Array = Any
+Params = dict[str, Array]
+
+
+@lru_cache(maxsize=64)
+def _static(structure: Structure) -> dict[str, np.ndarray]:
+    """Index arrays and masks of a structure, computed once per structure."""
+    nc = len(structure.coordinate_names)
+    rank = np.zeros(nc, int)  # order along the tree: root joints first, translations first
+    counter = 0
+    for coords in structure.joint_coordinates:
+        for kind in ("translation", "rotation"):
+            for c in [c for c in coords if structure.coordinate_types[c] == kind]:
+                rank[c], counter = counter, counter + 1
+    moves = _moves(structure).astype(float)  # (nb, nc)
+    both = moves[:, :, None] * moves[:, None, :]
+    before = (rank[:, None] < rank[None, :]).astype(float)
+    starts, ends, _ = _segments(structure)
+    span = np.zeros((len(starts), len(structure.point_bodies)))  # d_s = p_end - p_start
+    span[np.arange(len(starts)), ends] += 1.0
+    span[np.arange(len(starts)), starts] -= 1.0
+    nb = len(structure.body_names)
+    return {
+        "is_rotation": np.asarray([t == "rotation" for t in structure.coordinate_types]),
+        "moves": moves,
+        "both": both,
+        "hessian_weight": both * (before + 0.5 * np.eye(nc)),  # symmetrised below
+        "turns": both * before,  # [b, a, c]: a before c, both move body b
+        "span": span,
+        "point_onehot": np.eye(nb)[list(structure.point_bodies)].reshape(-1, nb),
+        "load_onehot": np.eye(nb)[list(structure.load_bodies)].reshape(-1, nb),
+        "follower": np.asarray([f == "body" for f in structure.load_frames], float),
+        "is_force": np.asarray([k == "force" for k in structure.load_kinds], float),
+    }
+
+
+def _twists(structure: Structure, params: Params, q: Array):
+    """Body poses and coordinate twists in ground: ``ω`` (nc, 3), ``v`` (nc, 3)."""
+    rot, org, axes, points = _forward(structure, params, q)
+    if not structure.coordinate_names:
+        return rot, org, jnp.zeros((0, 3)), jnp.zeros((0, 3))
+    axis, centre = jnp.stack(axes), jnp.stack(points)
+    is_rot = _static(structure)["is_rotation"][:, None]
+    return rot, org, jnp.where(is_rot, axis, 0.0), jnp.where(is_rot, jnp.cross(centre, axis),
+                                                             axis)
+
+
+def _place(rot: Array, org: Array, onehot: np.ndarray, local: Array) -> Array:
+    """Ground positions (P, 3) of body-fixed points ``local`` (P, 3) on ``onehot`` (P, nb).
+
+    Every point turned by every body's rotation, then the own one kept: small matmuls and
+    masks batch far better on CPU than a gather of one rotation per point.
+    """
+    every = jnp.einsum("pj,bij->pbi", local, rot)
+    return jnp.sum(every * onehot[:, :, None], axis=1) + onehot @ org
+
+
+def _line_state(structure: Structure, params: Params, rot: Array, org: Array, slack: Array):
+    """Path points, segment geometry, element lengths, tensions and ``df/dL``."""
+    st = _static(structure)
+    pts = _place(rot, org, st["point_onehot"], params["point_position"])
+    _, _, owner = _segments(structure)
+    d = st["span"] @ pts
+    seg = jnp.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + d[:, 2] ** 2)
+    lengths = owner @ seg
+    forces, rates = jax.jvp(lambda x: element_forces(structure, params, x, slack),
+                            (lengths,), (jnp.ones_like(lengths),))
+    return pts, d / seg[:, None], seg, owner, forces, rates
+
+
+class _Loading(NamedTuple):
+    """Every point force and couple on the bodies, in ground.
+
+    ``points``, ``forces`` (P, 3) with ``force_bodies`` (nb, P) one-hot; ``couples`` (C, 3)
+    with ``couple_bodies`` (nb, C); ``*_follower``: static 0/1 masks of the loads that turn
+    with their body; ``line``: the line state, or None.
+    """
+
+    points: Array
+    forces: Array
+    force_bodies: np.ndarray
+    force_follower: np.ndarray
+    couples: Array
+    couple_bodies: np.ndarray
+    couple_follower: np.ndarray
+    line: tuple | None
+
+
+def _loading(structure: Structure, params: Params, rot, org, slack, load_values) -> _Loading:
+    """Line-element tensions at their path points, then the named loads."""
+    st = _static(structure)
+    points, forces, bodies, line = [], [], [], None
+    follower, couple_follower = [np.zeros(len(structure.point_bodies))], np.zeros(0)
+    if structure.element_names:
+        line = _line_state(structure, params, rot, org, slack)
+        pts, u, _, owner, tension, _ = line
+        points.append(pts)
+        forces.append(-st["span"].T @ ((tension @ owner)[:, None] * u))
+        bodies += list(structure.point_bodies)
+    couples, couple_bodies = jnp.zeros((0, 3)), []
+    if structure.load_names:
+        idx, onehot = np.asarray(structure.load_bodies, int), st["load_onehot"]
+        direction = params["load_direction"]
+        if st["follower"].any():
+            turned = _place(rot, jnp.zeros_like(org), onehot, direction)
+            direction = jnp.where(st["follower"][:, None] > 0, turned, direction)
+        vec = load_values[:, None] * direction
+        f, c = np.flatnonzero(st["is_force"]), np.flatnonzero(1.0 - st["is_force"])
+        points.append(_place(rot, org, onehot[f], params["load_point"][f]))
+        forces.append(vec[f])
+        bodies += list(idx[f])
+        follower.append(st["follower"][f])
+        couples, couple_bodies, couple_follower = vec[c], list(idx[c]), st["follower"][c]
+    nb = len(structure.body_names)
+    return _Loading(jnp.concatenate(points) if points else jnp.zeros((0, 3)),
+                    jnp.concatenate(forces) if forces else jnp.zeros((0, 3)),
+                    np.eye(nb)[bodies].T.reshape(nb, len(bodies)), np.concatenate(follower),
+                    couples, np.eye(nb)[couple_bodies].T.reshape(nb, len(couple_bodies)),
+                    couple_follower, line)
+
+
+def _body_wrenches(loading: _Loading) -> tuple[Array, Array]:
+    """Resultant force (nb, 3) and moment about the ground origin (nb, 3) on every body."""
+    force = loading.force_bodies @ loading.forces
+    moment = (loading.force_bodies @ jnp.cross(loading.points, loading.forces)
+              + loading.couple_bodies @ loading.couples)
+    return force, moment
+
+
+def _springs(structure: Structure, params: Params, q: Array) -> tuple[Array, Array]:
+    """Generalized force of the coordinate springs (nc,) and its diagonal slope (nc,)."""
+    has = jnp.asarray([s != "none" for s in structure.coordinate_stiffness], dtype=float)
+    spring = lambda x: quadratic_coordinate_stiffness(  # noqa: E731
+        x, params["coordinate_neutral"], params["coordinate_stiffness"],
+        params["coordinate_quadratic"])[0]
+    value, slope = jax.jvp(spring, (q,), (jnp.ones_like(q),))  # elementwise
+    return has * value, has * slope
+
+
+def _frame_energy_of(structure: Structure, params: Params):
+    return lambda x: _frame_energy(structure, params, body_poses(structure, params, x))
+
+
+def _resultant(structure: Structure, loading: _Loading, omega: Array, v: Array) -> Array:
+    """``Q_c = Σ_b moves[b, c] (ω_c·M_b + v_c·F_b)`` of the point forces and couples."""
+    force, moment = _body_wrenches(loading)
+    moves = _static(structure)["moves"]
+    return jnp.sum(moves * (moment @ omega.T + force @ v.T), axis=0)
+
+
+def generalized_forces(
+    structure: Structure, params: Params, q: Array, load_values: Array, slack: Array
+) -> Array:
+    """Total generalized force on every coordinate (N or N·m), shape (n_coords,).
+
+    Line elements and loads through body wrenches, coordinate springs in closed form,
+    bushings and contacts as ``-dV/dq`` by autodiff.
+    """
+    if not structure.coordinate_names:
+        return jnp.zeros(0)
+    rot, org, omega, v = _twists(structure, params, q)
+    loading = _loading(structure, params, rot, org, slack, load_values)
+    total = _resultant(structure, loading, omega, v) + _springs(structure, params, q)[0]
+    if structure.bushing_names or structure.contacts:
+        total = total - jax.grad(_frame_energy_of(structure, params))(q)
+    return total
+
+
+def _line_stiffness(structure: Structure, line: tuple, omega: Array, v: Array) -> Array:
+    """Material and string stiffness of the line elements, (nc, nc).
+
+    ``-(Σ_e k_e r_e r_e^T + Σ_s w_s (G_s^T G_s - g_s g_s^T))``, ``w_s = f_s/ℓ_s``, as one
+    weighted sum of outer products (one small matmul).
+    """
+    pts, u, seg, owner, forces, rates = line
+    st = _static(structure)
+    on = st["moves"][np.asarray(structure.point_bodies, int)]
+    velocity = (jnp.cross(pts[:, None, :], omega[None, :, :]) * -1.0 + v[None]) * on[..., None]
+    nc = omega.shape[0]
+    g_mat = jnp.swapaxes((st["span"] @ velocity.reshape(len(on), -1)).reshape(-1, nc, 3), 1, 2)
+    grad = g_mat[:, 0] * u[:, 0:1] + g_mat[:, 1] * u[:, 1:2] + g_mat[:, 2] * u[:, 2:3]
+    arms = -(owner @ grad)
+    weight = (forces @ owner) / seg
+    vectors = jnp.concatenate([g_mat.reshape(-1, g_mat.shape[-1]), grad, arms])
+    weights = jnp.concatenate([jnp.repeat(weight, 3), -weight, rates])
+    return -(vectors.T * weights) @ vectors
+
+
+def _point_term(omega: Array, v: Array, force: Array, virial: Array) -> Array:
+    """``X_b[a, c] = ω_a^T S_b ω_c - (ω_a·ω_c) tr S_b + ω_a·(v_c × F_b)``, (nb, nc, nc)."""
+    trace = jnp.trace(virial, axis1=1, axis2=2)[:, None, None]
+    rhs = (jnp.einsum("bij,cj->bic", virial, omega)
+           + jnp.swapaxes(jnp.cross(v[None, :, :], force[:, None, :]), 1, 2))
+    return jnp.einsum("ai,bic->bac", omega, rhs) - trace * (omega @ omega.T)
+
+
+def _couple_term(omega: Array, couples: Array) -> Array:
+    """``Z_b[a, c] = M_b·(ω_a × ω_c)`` for the couples summed per body, (nb, nc, nc)."""
+    return jnp.einsum("aci,bi->bac", jnp.cross(omega[:, None, :], omega[None, :, :]), couples)
+
+
+def _load_stiffness(structure: Structure, loading: _Loading, omega: Array, v: Array) -> Array:
+    """Stiffness of the point forces held fixed, of the couples, and of follower loads.
+
+    Point forces: ``Σ_b W_b ∘ X_b`` symmetrised. Couples: ``dQ_c/dq_a = M·(ω_a × ω_c)`` for
+    ``a`` before ``c``. Followers add ``J^T dF/dq = -X_b^T`` and ``-Z_b^T`` over the
+    coordinates that move their body. Terms a structure cannot have are not traced.
+    """
+    st = _static(structure)
+    p, f = loading.points, loading.forces
+    virial = jnp.einsum("bp,pi,pj->bij", loading.force_bodies, p, f)
+    half = jnp.sum(st["hessian_weight"] * _point_term(omega, v, loading.force_bodies @ f,
+                                                      virial), axis=0)
+    stiffness = half + half.T
+    if loading.couples.shape[0]:
+        couple = loading.couple_bodies @ loading.couples
+        stiffness = stiffness + jnp.sum(st["turns"] * _couple_term(omega, couple), axis=0).T
+    if loading.force_follower.any() or loading.couple_follower.any():
+        mask = loading.force_bodies * loading.force_follower
+        follower = _point_term(omega, v, mask @ f, jnp.einsum("bp,pi,pj->bij", mask, p, f))
+        cmask = loading.couple_bodies * loading.couple_follower
+        follower = follower + _couple_term(omega, cmask @ loading.couples)
+        stiffness = stiffness - jnp.sum(st["both"] * follower, axis=0).T
+    return stiffness
+
+
+def forces_and_stiffness(
+    structure: Structure, params: Params, q: Array, load_values: Array, slack: Array
+) -> tuple[Array, Array]:
+    """Generalized forces ``Q`` (n_coords,) and tangent stiffness ``dQ/dq`` (n_coords, n_coords).
+
+    ``Q`` equals :func:`generalized_forces`; ``K[i, j] = dQ_i/dq_j`` in N or N·m per m or
+    rad, the Jacobian of ``Q`` (tested against autodiff), not symmetric when moments or
+    follower loads act.
+    """
+    if not structure.coordinate_names:
+        return jnp.zeros(0), jnp.zeros((0, 0))
+    rot, org, omega, v = _twists(structure, params, q)
+    loading = _loading(structure, params, rot, org, slack, load_values)
+    spring, slope = _springs(structure, params, q)
+    total = _resultant(structure, loading, omega, v) + spring
+    stiffness = jnp.diag(slope) + _load_stiffness(structure, loading, omega, v)
+    if loading.line is not None:
+        stiffness = stiffness + _line_stiffness(structure, loading.line, omega, v)
+    if structure.bushing_names or structure.contacts:
+        energy = _frame_energy_of(structure, params)
+        total = total - jax.grad(energy)(q)
+        stiffness = stiffness - jax.hessian(energy)(q)
+    return total, stiffness
