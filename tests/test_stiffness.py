@@ -14,9 +14,9 @@ import numpy as np
 import pytest
 
 from ligsim import Model
+from ligsim.model import statics
 from ligsim.model.forces import generalized_forces
 from ligsim.model.kinematics import slack_lengths
-from ligsim.model import statics
 
 _K = {"law": "quadratic", "stiffness": 40.0, "quadratic": 300.0, "neutral": 0.01}
 
