@@ -5,7 +5,8 @@ Writes ``src/ligsim/model/library/ankle-ser.yaml`` with every number's source in
 the committed YAML was derived. Run from the repository root::
 
     python scripts/build_ankle_ser_model.py [--data-dir ../shared/data]
-        [--rotational-unit N*m/rad|N*mm/rad] [--out PATH]
+        [--rotational-unit N*m/rad|N*mm/rad] [--translational-unit bounds-N/m|N/mm|N/m]
+        [--interface springs|bushing] [--out PATH]
 
 Frames (mm, right leg, OpenSim/Gait2392 axes: x anterior, y superior, z lateral). The world
 ("neutral") frame has its origin at the Gait2392 ankle centre (``talus_r`` origin). In the
@@ -24,13 +25,17 @@ neutral pose every body frame is parallel to it:
   stiffness on its axial rotation and its two horizontal translations (ASSUMPTION: the
   other three DOFs rigid, values assumed).
 
-The robot loads act on the tibia: the axial preload along the tibial axis at the plateau,
-the 30 N medial force at the robot's tool centre point (ASSUMPTION: the talocrural centre,
-so that it adds no frontal moment), the axial and valgus moments; all follow the tibia
-(``frame: body``). The robot-tibia interface (70 700 N/mm, 14 700 per rad) is quasi-rigid
-in series with the ankle; the default model records it in metadata, ``--robot`` writes a
-variant with a robot tool body on six free coordinates and the 6-DOF interface bushing
-(``bushings.robot_interface``) - slower to compile and to solve (see metadata).
+The robot loads act on a ``robot`` tool body that holds the proximal tibia through the
+seed's 6-DOF interface stiffness (70 700 N/mm, 14 700 per rad): joint ``robot_interface``
+(child of the tibia, origin at the plateau) has six free coordinates ``robot_t{x,y,z}``,
+``robot_r{x,y,z}`` (translations along the tibia axes, then body-fixed XYZ rotations) whose
+linear stiffnesses are the interface's, i.e. the energy of a diagonal linear bushing
+(``laws/bushing.py``) between the two frames, so the interface is in series with the ankle.
+The axial preload acts along the robot's axis at the plateau, the 30 N medial force at the
+robot's tool centre point (ASSUMPTION: the talocrural centre, so that it adds no frontal
+moment), the axial and valgus moments on the robot; all follow the robot (``frame: body``).
+``--interface bushing`` writes the same interface as a ``bushings:`` entry (equal energy,
+slower compile) for cross-checks.
 
 Measures: ``tibial_rotation`` (Cardan zxy of the tibia relative to the calcaneus, the
 axial component: external rotation of the foot positive), ``valgus_rotation`` (the
@@ -64,6 +69,42 @@ PROTOCOL_CSV = "shared/data/seed000_protocol_and_parameters.csv"
 #: of published ankle rotational laxity, while 0.038 N*m/rad would be no stiffness at all.
 ROTATIONAL_UNIT = "N*m/rad"
 _ROT_SCALE = {"N*m/rad": 1.0, "N*mm/rad": 1e-3}
+#: THE ONE PLACE where the unit of seed 000's supplementary TRANSLATIONAL stiffnesses
+#: ("N/mm" as printed: talocrural X 5403.54, Z 10 000; subtalar X 1943.75, Z 10 000) is
+#: decided. The labels are hand-written and unreliable (the same table prints rotations in
+#: "N/radian"; AnyBody computes in m, N, N*m and the seed's Fig. 6 gives the MCS "in
+#: meters"), so N/mm and N/m (AnyBody SI) are both possible. Default "bounds-N/m":
+#: the identified values (X) as printed, N/mm; the two 10 000s, which sit at the
+#: optimiser's bound (README §1.4: not determined by the data), as N/m = 10 N/mm. Reasons:
+#: (1) Z is the translation along the hinge, i.e. the medial clear space (MCS) direction;
+#: at 10 000 N/mm it is 10^2-10^3x stiffer than any ligament (GM-foot k_lin 2-39 N/mm,
+#: gm_foot_ankle_ligaments.csv, x the strength coefficient), so no cut can open the MCS
+#: (0.01-0.03 mm at every stage), contradicting the seed's MCS results (Results, Fig. 6);
+#: physically, the cadavers had a Weber B fibular fracture from SER2 on (seed Discussion),
+#: which removes the lateral bony buttress, leaving the deltoid to hold the talus;
+#: (2) reading X as N/m too ("N/m") lets the talus drawer at 5.4 N/mm: the MCS then opens
+#: already at SER4a (x2.5) and the dPTTL tension falls from SER2 to SER4a in 6 of 12 tests,
+#: against the seed (dPTTL tension higher at SER4a in all tests, Results/Fig. 7), McCormack
+#: 2022 (stable while the posterior deep deltoid is intact, unstable once cut) and
+#: Gregersen/Molund (SER4a congruent) in ankle_literature_values.csv / README §1.1-1.2;
+#: with "bounds-N/m" the MCS stays within 10 % until the dPTTL is cut at SER4b and then
+#: opens by 0.5-1.3 mm. The robot interface value (Methods text, not this table) stays as
+#: printed, N/mm: a quasi-rigid clamp.
+TRANSLATIONAL_READING = "bounds-N/m"
+SEED_BOUND_N_PER_MM = 10000.0  # the table's two Z values (README §1.4: optimiser bounds)
+
+
+def translational_scale(reading: str, printed: float) -> float:
+    """Factor from a printed translational stiffness to N/mm (the file's unit)."""
+    if reading == "N/mm":
+        return 1.0
+    if reading == "N/m":
+        return 1e-3
+    if reading == "bounds-N/m":
+        return 1e-3 if printed == SEED_BOUND_N_PER_MM else 1.0
+    raise ValueError(f"translational reading: must be N/mm, N/m or bounds-N/m; got {reading!r}")
+
+
 
 ANKLE_AXIS = (-0.10501355, -0.17402245, 0.97912632)  # gait2392_ankle_joint_frames.csv
 SUBTALAR_AXIS = (0.78717961, 0.60474746, -0.12094949)  # gait2392_ankle_joint_frames.csv
@@ -88,8 +129,9 @@ SEED_STIFFNESS = {
 }
 #: ASSUMPTIONS for DOFs the table does not list.
 ASSUMED_STIFFNESS = {
-    "tc_ty": (10000.0, "N/mm", "not in the seed table (compressive DOF); set to the 10 000 "
-              "N/mm the table gives its Z translations (an optimiser bound)"),
+    "tc_ty": (10000.0, "N/mm", "not in the seed table: the compressive DOF is no FDK DOF "
+              "there (kinematically rigid, bone on bone); 10 000 N/mm is a near-rigid "
+              "stand-in (45 N preload: 4.5 um), not a reading of the table"),
     "st_ty": (10000.0, "N/mm", "as tc_ty"),
     "tc_rx_floor": (1.0, "N*m/rad", "the seed's 0.00 leaves the talar tilt held by ligaments "
                     "alone; a 1 N*m/rad floor keeps equilibrium unique once the deltoid is "
@@ -131,6 +173,39 @@ REFERENCE_STRAIN = 0.02
 #: at least x0.5..x10). 5 brings the GM-foot ATFL (10.1 N/mm) to ~50 N/mm.
 STRENGTH_COEFFICIENT = 5.0
 EPS_L = 0.03  # Blankevoort transition half-strain (laws/line.py default; seed 001)
+
+#: How the medial clear space (MCS) is measured and which FDK DOF opens it.
+MCS_NOTE = (
+    "seed 000 Outcomes + Fig. 5: MCS = distance from a medial-talus node to a medial-malleolus "
+    "node parallel to the superior talar surface (the widest gap between the malleolus' "
+    "lateral border and the talus' medial side), in the lateral translation test (30 N "
+    "displacing the tibia medially, 45 N preload). Model: measure medial_clear_space = "
+    "(medial_malleolus - medial_talus) . (-z of the talus), positive when the gap opens. "
+    "The talocrural FDK DOF along it is tc_tz (translation along the hinge axis, the Gait2392 "
+    "ankle axis, 0.98 along the talus z); talar tilt tc_rx (seed: 0.00 N/radian) opens it "
+    "too, by the nodes' 6 mm depth below the joint centre per radian. tc_tz is the seed's "
+    "'Talocrural joint linear Z' (the AnyBody revolute joint turns about its z): 10 000 read "
+    "per TRANSLATIONAL_READING.")
+#: Robot-tibia interface: formulation, convergence and effect (see add_robot).
+INTERFACE_NOTE = (
+    "solved in series: a robot tool body on joint robot_interface (child of the tibia at the "
+    "plateau, six free coordinates = the interface deflection, linear stiffness = the "
+    "interface's) carries all loads. Relative coordinates keep the tangent block-diagonal, "
+    "so Newton converges in 5-8 iterations at the default 1e-6 N / N*m tolerances (the "
+    "interface residual k*u - load is exact to ~1e-8 N in float64) and the compile time is "
+    "that of the rigid model (~17 s for the 12-test batch on 2 cores; the bushings: form of "
+    "the same energy ~31 s). The tool deflects by load/k (45 N: 0.64 um; 30 N x 0.43 m: "
+    "0.88 mrad; 2 N*m: 0.14 mrad), which tilts the preload line against the tibia; effect on "
+    "the outcomes, measured against --interface rigid: " + "{effect}")
+#: DERIVED: measured with this script's --interface springs vs --interface rigid models at
+#: their default parameters, ``ankle_ser.run_stages`` (48 conditions), outcome changes.
+INTERFACE_EFFECT = (
+    "external/internal rotation unchanged (< 1e-13 relative: the axial moment turns the robot "
+    "about the tibial axis, along the preload); valgus -0.1 %; MCS -0.01..+1.0 % (uninjured "
+    "to SER4a), -4.3..-8.0 % = -0.09..-0.18 mm (SER4b): the 12.9 N*m frontal moment of the "
+    "30 N at the TCP, 0.43 m below the flange, tilts the robot 0.88 mrad, and the 45 N "
+    "preload along the robot axis then adds 0.017 N*m about the SER4b talar tilt, which only "
+    "the lateral ligaments and the 1 N*m/rad tc_rx floor hold.")
 
 #: Landmarks (body, world mm). ASSUMPTION: anatomical estimates.
 LANDMARKS = {
@@ -254,15 +329,21 @@ def elements(lengths: dict[str, float], k_ref_n_per_mm: float) -> tuple[dict, di
     return out, table
 
 
-def build(data: Path, rotational_unit: str = ROTATIONAL_UNIT, robot: bool = False) -> dict:
-    """The model document."""
+def build(data: Path, rotational_unit: str = ROTATIONAL_UNIT,
+          translational_unit: str = TRANSLATIONAL_READING, interface: str = "springs") -> dict:
+    """The model document.
+
+    ``interface``: ``springs`` (default) puts the robot-tibia stiffness on the six
+    ``robot_interface`` coordinates; ``bushing`` writes it as an equal ``bushings:`` entry.
+    """
     proto = read_rows(data / "seed000_protocol_and_parameters.csv", "item")
     gm = read_rows(data / "gm_foot_ankle_ligaments.csv", "abbrev")
     rot_scale = _ROT_SCALE[rotational_unit]
     stiff = {}
     for item, (_joint, coord) in SEED_STIFFNESS.items():
         v = float(proto[item]["value"])
-        stiff[coord] = v * rot_scale if "rotational" in item else v
+        stiff[coord] = v * (rot_scale if "rotational" in item
+                            else translational_scale(translational_unit, v))
     stiff["tc_rx"] = max(stiff["tc_rx"], ASSUMED_STIFFNESS["tc_rx_floor"][0])
     stiff["tc_ty"], stiff["st_ty"] = (ASSUMED_STIFFNESS["tc_ty"][0],
                                       ASSUMED_STIFFNESS["st_ty"][0])
@@ -275,20 +356,21 @@ def build(data: Path, rotational_unit: str = ROTATIONAL_UNIT, robot: bool = Fals
         "description": (
             "Seed 000 ankle SER injury model: calcaneus fixed, talus on a subtalar hinge, "
             "tibia on a talocrural hinge, fibula on the tibia, FDK linear stiffness in the "
-            "other DOFs, 13 Blankevoort ligaments, robot loads on the tibia."),
+            "other DOFs, 13 Blankevoort ligaments, robot loads on a tool body held to the "
+            "tibia by the 6-DOF interface stiffness."),
         "units": {"length": "mm", "angle": "rad", "force": "N", "moment": "N*m"},
-        "bodies": ["calcaneus", "talus", "tibia", "fibula"],
+        "bodies": ["calcaneus", "talus", "tibia", "fibula"],  # + robot (add_robot)
         "joints": joints(stiff),
         "landmarks": {n: {"body": b, "position": local(b, p)} for n, (b, p) in LANDMARKS.items()},
         "elements": elems,
         "loads": {
-            "axial_preload": {"kind": "force", "body": "tibia", "direction": [0, -1, 0],
+            "axial_preload": {"kind": "force", "body": "robot", "direction": [0, -1, 0],
                               "frame": "body"},
-            "lateral_force": {"kind": "force", "body": "tibia", "direction": [0, 0, -1],
+            "lateral_force": {"kind": "force", "body": "robot", "direction": [0, 0, -1],
                               "point": tcp, "frame": "body"},
-            "axial_moment": {"kind": "moment", "body": "tibia", "direction": [0, 1, 0],
+            "axial_moment": {"kind": "moment", "body": "robot", "direction": [0, 1, 0],
                              "frame": "body"},
-            "valgus_moment": {"kind": "moment", "body": "tibia", "direction": [1, 0, 0],
+            "valgus_moment": {"kind": "moment", "body": "robot", "direction": [1, 0, 0],
                               "frame": "body"},
         },
         "measures": {
@@ -302,54 +384,65 @@ def build(data: Path, rotational_unit: str = ROTATIONAL_UNIT, robot: bool = Fals
                                    "end": "medial_malleolus",
                                    "along": {"body": "talus", "direction": [0, 0, -1]}},
         },
-        "metadata": metadata(stiff, ktable, k_ref, rotational_unit),
+        "metadata": metadata(stiff, ktable, k_ref, rotational_unit, translational_unit),
     }
     kt = float(proto["robot-tibia interface translational stiffness"]["value"])
     kr = float(proto["robot-tibia interface rotational stiffness"]["value"]) * rot_scale
-    doc["metadata"]["robot_interface"] = {
-        "translational_N_per_mm": kt, "rotational_N_m_per_rad": kr,
-        "source": f"{PROTOCOL_CSV}: {SEED}",
-        "how": "not a solved body in the default model: a robot tool body on six free "
-               "coordinates plus this bushing adds 6 stiff DOFs (compile > 3 min on 2 cores, "
-               "and the near-rigid, zero-stiffness tool body stalls the damped Newton). In "
-               "series it adds 2/14700 rad = 0.008 deg and 30/70700 mm = 0.4 um to the test "
-               "outcomes; build with --robot to write a variant that solves it.",
-    }
-    if robot:
-        add_robot(doc, kt, kr, tcp)
+    add_robot(doc, kt, kr, interface)
     return doc
 
 
-def add_robot(doc: dict, kt: float, kr: float, tcp: list[float]) -> None:
-    """Variant: a robot tool body (six free coordinates) carries the loads.
+def add_robot(doc: dict, kt: float, kr: float, interface: str = "springs") -> None:
+    """The robot tool body, holding the tibia through the 6-DOF interface stiffness.
 
-    It holds the tibia through the 6-DOF interface bushing.
+    Joint ``robot_interface`` (parent tibia, both frames at the tibia origin, the plateau:
+    the robot flange) with six free coordinates: the interface's own deflection, so the
+    tangent stiffness stays block-diagonal (a tool body on six ground coordinates, coupled
+    to the tibia only by a bushing 10^4x stiffer than the ankle, hides the ankle in a
+    Schur complement that the damped Newton cannot resolve). ``springs``: the stiffness
+    on the coordinates (closed form); ``bushing``: a ``bushings:`` entry between the same
+    frames (same energy: translations along the tibia axes, XYZ Cardan angles); ``rigid``:
+    the coordinates locked (no interface compliance, for comparison). The loads move to
+    the robot.
     """
-    doc["name"] = "ankle-ser-robot"
     doc["bodies"].append("robot")
-    doc["joints"]["robot_tool"] = {
-        "parent": "ground", "child": "robot", "parent_frame": {"origin": list(TIBIA_ORIGIN_MM)},
-        "coordinates": {
-            **{f"robot_t{a}": {"type": "translation", "axis": a, "mode": "free"} for a in "xyz"},
-            **{f"robot_r{a}": {"type": "rotation", "axis": a, "mode": "free"} for a in "xyz"},
-        },
-    }
-    doc["bushings"] = {"robot_interface": {"body_a": "robot", "body_b": "tibia",
-                                           "translational_stiffness": [kt] * 3,
-                                           "rotational_stiffness": [kr] * 3}}
+
+    def coord(kind: str, ax: str, k: float) -> dict:
+        c = {"type": kind, "axis": ax, "mode": "locked" if interface == "rigid" else "free"}
+        if interface == "springs":
+            c["stiffness"] = fdk(k)
+        return c
+
+    doc["joints"]["robot_interface"] = {"parent": "tibia", "child": "robot", "coordinates": {
+        **{f"robot_t{a}": coord("translation", a, kt) for a in "xyz"},
+        **{f"robot_r{a}": coord("rotation", a, kr) for a in "xyz"}}}
+    if interface == "bushing":
+        doc["bushings"] = {"robot_interface": {"body_a": "tibia", "body_b": "robot",
+                                               "translational_stiffness": [kt] * 3,
+                                               "rotational_stiffness": [kr] * 3}}
     for load in doc["loads"].values():
         load["body"] = "robot"
-    doc["loads"]["lateral_force"]["point"] = tcp
+    doc["metadata"]["robot_interface"] = {
+        "translational_N_per_mm": kt, "rotational_N_m_per_rad": kr, "formulation": interface,
+        "source": f"{PROTOCOL_CSV} rows 'robot-tibia interface ...': {SEED} Methods "
+                  "(translational as printed, N/mm; rotational per ROTATIONAL_UNIT)",
+        "how": INTERFACE_NOTE.format(effect=INTERFACE_EFFECT),
+    }
 
 
-def metadata(stiff, ktable, k_ref, rotational_unit) -> dict:
+def metadata(stiff, ktable, k_ref, rotational_unit, translational_unit) -> dict:
     """Sources, units note and assumptions."""
     return {
         "seed": SEED,
         "units_note": (
             f"Rotational stiffnesses of seed 000 ('N/radian' as printed) are read as "
             f"{rotational_unit} (scripts/build_ankle_ser_model.py ROTATIONAL_UNIT, the one "
-            "place this is decided; reasons there). Translational ones are N/mm as printed."),
+            "place this is decided; reasons there). Translational ones ('N/mm' as printed) "
+            f"are read '{translational_unit}' (TRANSLATIONAL_READING, the one place; reasons "
+            "there): 'bounds-N/m' keeps the identified X values in N/mm and reads the two "
+            "10 000 values at the optimiser bound (Z, along the hinge = the MCS direction) "
+            "as N/m = 10 N/mm."),
+        "medial_clear_space": MCS_NOTE,
         "sources": {
             "joint_stiffness": f"{PROTOCOL_CSV} rows '... stiffness ...', source column: {SEED}"
                                " supplementary table",
@@ -366,7 +459,9 @@ def metadata(stiff, ktable, k_ref, rotational_unit) -> dict:
             "ligament_topology": "gm_foot_ankle_ligaments.csv prox/dist segments; seed 000 "
                                  "Figs 1-2 (bones joined)",
         },
-        "fdk_stiffness_SI": {k: v for k, v in sorted(stiff.items())},
+        "fdk_stiffness_file_units": {
+            "unit": "N/mm (translations), N*m/rad (rotations)",
+            **{k: v for k, v in sorted(stiff.items())}},
         "ligament_strength": {
             "coefficient": STRENGTH_COEFFICIENT,
             "rule": "k_i = c * k_ATFL * (A_i/A_ATFL) * (L_ATFL/L_i) [N/mm], A_i = A_ATFL "
@@ -386,8 +481,9 @@ def metadata(stiff, ktable, k_ref, rotational_unit) -> dict:
             "landmarks": "ASSUMPTION: calcaneus node 45 mm below the ankle centre, superior "
                          "tibia node 400 mm above, MCS nodes 3 mm apart (normal MCS < 4 mm, "
                          "McCormack 2022 criterion in ankle_literature_values.csv)",
-            "tool_centre_point": "loads act at the ankle centre (robot TCP); preload at the "
-                                 "plateau along the tibial axis",
+            "tool_centre_point": "the loads act on the robot body: the lateral force at "
+                                 "the ankle centre (robot TCP), the preload at the plateau "
+                                 "along the tibial axis, moments about the robot's axes",
             "fibula_origin": "distal syndesmosis, world (-2, 15, 20) mm",
         },
         "frames": "mm, x anterior, y superior, z lateral (right leg); world origin at the "
@@ -401,10 +497,13 @@ def main(argv=None) -> int:
     ap.add_argument("--data-dir", type=Path, default=ROOT.parent / "shared" / "data")
     ap.add_argument("--rotational-unit", choices=sorted(_ROT_SCALE), default=ROTATIONAL_UNIT)
     ap.add_argument("--out", type=Path, default=OUT_YAML)
-    ap.add_argument("--robot", action="store_true",
-                    help="variant with the robot tool body and interface bushing (slow)")
+    ap.add_argument("--translational-unit", choices=("N/mm", "N/m", "bounds-N/m"),
+                    default=TRANSLATIONAL_READING)
+    ap.add_argument("--interface", choices=("springs", "bushing", "rigid"), default="springs",
+                    help="robot-tibia interface formulation (bushing, rigid: for comparison)")
     args = ap.parse_args(argv)
-    doc = build(args.data_dir, args.rotational_unit, args.robot)
+    doc = build(args.data_dir, args.rotational_unit, args.translational_unit,
+                args.interface)
     header = ("# Generated by scripts/build_ankle_ser_model.py - do not edit by hand.\n"
               "# Seed 000 ankle SER model; sources and ASSUMPTIONS in metadata.\n")
     args.out.write_text(header + yaml.safe_dump(doc, sort_keys=False, width=100))

@@ -102,7 +102,9 @@ def test_protocol_runs_48_conditions_and_limits_end_curves(results, table):
             _, frames = a._frames(ds, test)
             m = np.rad2deg(np.abs(ds["measure"].sel(channel=ch).values[:, frames]))
             load = np.abs(ds["load_value"].sel(load=a.MEASURES[test][4]).values[:, frames[-1]])
-            assert (m <= lim + 1e-6).all()
+            # The limit is met to what the 1e-6 N*m equilibrium tolerance resolves on the
+            # softest mode (~1e-6 rad), not beyond.
+            assert (m <= lim + 1e-4).all()
             at_limit = np.isclose(m[:, -1], lim, atol=1e-5)
             at_load = np.isclose(load, 2.0, atol=1e-9)
             assert (at_limit | at_load).all(), (stage, test)
@@ -114,8 +116,87 @@ def test_qualitative_findings(table, results):
     checks = qualitative_checks(table[table.stage.isin(a.STAGES)], a.tensions(results))
     assert checks["dpttl_unchanged_ser2"]["pass"]
     assert checks["dpttl_higher_ser4a"]["pass"]
-    # rotational instability rises with stage (SER2 may stay within 1 % of uninjured)
+    # instability (rotations and MCS) rises with stage (SER2 may stay within 1 % of uninjured)
     assert checks["rotations_rising"]["pass"], checks["rotations_rising"]
+    assert checks["instability_rising"]["pass"], checks["instability_rising"]
+
+
+def test_deep_deltoid_cut_opens_the_medial_clear_space(table):
+    # McCormack 2022 (shared/data/ankle_literature_values.csv): stable while the posterior
+    # deep deltoid (dPTTL) is intact, unstable once it is cut; so under the 30 N lateral
+    # test the SER4a -> SER4b step (dPTTL cut) is the largest opening of the MCS.
+    mcs = table[table.test == "lateral_translation"].pivot_table(
+        index="position", columns="stage", values="model")
+    steps = np.diff(mcs[list(a.STAGES)].to_numpy(), axis=1)  # SER2, SER4a, SER4b steps
+    assert (steps[:, 2] > 0).all()
+    assert (steps[:, 2] > steps[:, :2].max(axis=1)).all(), mcs
+    # cutting the remaining ligaments opens it further: the ligaments, not the talocrural
+    # springs, hold the MCS
+    assert (mcs["all_cut"] > mcs["SER4b"]).all()
+
+
+def _rotation_xyz(angles):
+    """Body-fixed X-Y-Z rotation matrix (R = Rx Ry Rz)."""
+    out = np.eye(3)
+    for axis, t in zip(range(3), angles, strict=True):
+        c, s = np.cos(t), np.sin(t)
+        r = np.eye(3)
+        i, j = [k for k in range(3) if k != axis]
+        r[i, i], r[i, j], r[j, i], r[j, j] = c, -s, s, c
+        out = out @ r
+    return out
+
+
+def test_robot_interface_deflects_by_load_over_stiffness(model, results):
+    # The tool body is massless: its interface transmits the robot wrench exactly, so the
+    # interface deflection is t = R(theta) f / k_t and theta = m / k_r (first order in theta).
+    spec = model.spec
+    j = spec.joints[a.INTERFACE_JOINT].coordinates
+    kt = j["robot_tx"].stiffness.stiffness * 1e3  # N/mm -> N/m
+    kr = j["robot_rx"].stiffness.stiffness  # N*m/rad
+    names = list(model.structure.coordinate_names)
+    ds = results["uninjured"]
+    loads = spec.loads
+    tcp = np.asarray(loads["lateral_force"].point) * 1e-3
+    for test in a.TESTS:
+        _, frames = a._frames(ds, test)
+        for i in range(ds.sizes["position"]):
+            q = ds["q"].values[i, frames[-1]]
+            lv = dict(zip(ds["load"].values, ds["load_value"].values[i, frames[-1]],
+                          strict=True))
+            t = q[[names.index(f"robot_t{x}") for x in "xyz"]]
+            th = q[[names.index(f"robot_r{x}") for x in "xyz"]]
+            f = (lv["axial_preload"] * np.asarray(loads["axial_preload"].direction)
+                 + lv["lateral_force"] * np.asarray(loads["lateral_force"].direction))
+            m = (np.cross(tcp, lv["lateral_force"] * np.asarray(loads["lateral_force"].direction))
+                 + lv["axial_moment"] * np.asarray(loads["axial_moment"].direction)
+                 + lv["valgus_moment"] * np.asarray(loads["valgus_moment"].direction))
+            np.testing.assert_allclose(t, _rotation_xyz(th) @ f / kt, rtol=1e-6, atol=1e-13)
+            np.testing.assert_allclose(th, m / kr, rtol=2e-3, atol=1e-9)
+
+
+def test_interface_springs_equal_a_bushing(model):
+    # the six interface springs are the energy of the seed's 6-DOF bushing between the
+    # tibia and robot frames (translations in the tibia frame, XYZ Cardan angles)
+    doc = model.spec.model_dump(mode="json", exclude_defaults=True)
+    coords = doc["joints"][a.INTERFACE_JOINT]["coordinates"]
+    kt = coords["robot_tx"]["stiffness"]["stiffness"]
+    kr = coords["robot_rx"]["stiffness"]["stiffness"]
+    for c in coords.values():
+        c.pop("stiffness")
+    doc["bushings"] = {"interface": {"body_a": "tibia", "body_b": "robot",
+                                     "translational_stiffness": [kt] * 3,
+                                     "rotational_stiffness": [kr] * 3}}
+    bushed = type(model).from_spec(doc, source="test: bushing form")
+    rng = np.random.default_rng(1)
+    q = np.tile(np.asarray(model.params["coordinate_value"]), (4, 1))
+    names = list(model.structure.coordinate_names)
+    idx = [names.index(f"robot_{k}{x}") for k in "tr" for x in "xyz"]
+    q[:, idx] = rng.normal(0, 1, (4, 6)) * np.r_[[1e-4] * 3, [0.05] * 3]
+    loads = {"axial_preload": 45.0, "lateral_force": 30.0}
+    g1 = evaluate_poses(model, q, loads=loads)["generalized_forces"]
+    g2 = evaluate_poses(bushed, q, loads=loads)["generalized_forces"]
+    np.testing.assert_allclose(g1, g2, rtol=1e-9, atol=1e-9)
 
 
 def _noise_free(model, factors):
@@ -191,6 +272,9 @@ def test_quadratic_fdk_recipe(model):
             if c.stiffness is None:
                 continue
             q = quad.spec.joints[jn].coordinates[cn].stiffness
+            if jn == a.INTERFACE_JOINT:  # the robot clamp is no FDK joint
+                assert q == c.stiffness
+                continue
             d_ref = 0.1 if c.type == "rotation" else 1.0  # rad, mm (file units)
             assert q.law == "quadratic" and q.stiffness == c.stiffness.stiffness
             # the quadratic term equals twice the linear one at d_ref

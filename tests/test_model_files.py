@@ -132,7 +132,7 @@ BAD = {
     ),
     "negative_stiffness": (
         lambda d: _law(d).update(stiffness=-3.0),
-        "elements.lig.law.stiffness: must be > 0; got -3.0",
+        "elements.lig.law.stiffness: must be >= 0; got -3.0",
     ),
     "negative_coordinate_stiffness": (
         lambda d: d["joints"]["hinge"]["coordinates"]["theta"]["stiffness"].update(
@@ -194,7 +194,7 @@ def test_every_problem_is_listed_one_per_line(tmp_path):
 
     path = _write(tmp_path, _edit(HINGE_YAML, two_problems), "two.yaml")
     expected = (f"{path}: units.angle: must be one of 'rad' or 'deg'; got 'grad'\n"
-                f"{path}: elements.lig.law.stiffness: must be > 0; got -3.0")
+                f"{path}: elements.lig.law.stiffness: must be >= 0; got -3.0")
     with pytest.raises(ModelError, match=f"^{re.escape(expected)}$"):
         ligsim.load_model(path)
 
@@ -233,7 +233,7 @@ def test_replace_unknown_path():
 
 def test_replace_to_invalid_value_is_validated():
     model = build(HINGE_YAML, "hinge")
-    expected = "hinge: elements.lig.law.stiffness: must be > 0; got -2.0"
+    expected = "hinge: elements.lig.law.stiffness: must be >= 0; got -2.0"
     with pytest.raises(ModelError, match=f"^{re.escape(expected)}$"):
         model.replace({"elements.lig.law.stiffness": -2.0})
 
@@ -272,4 +272,4 @@ def test_cli_model_check_reports_the_error(capsys, tmp_path):
     captured = capsys.readouterr()
     assert captured.out == ""
     assert captured.err == (
-        f"ligsim: error: {path}: elements.lig.law.stiffness: must be > 0; got -3.0\n")
+        f"ligsim: error: {path}: elements.lig.law.stiffness: must be >= 0; got -3.0\n")

@@ -81,6 +81,35 @@ def test_condition_grid_is_solved_as_one_batch(hinge):
         np.testing.assert_allclose(theta.sel(level=["small", "large"]), [0.5 / k, 1.5 / k])
 
 
+def test_condition_parameters_vary_the_model_within_one_batch(hinge):
+    # theta = T / k per condition; the spring stiffness is a per-condition parameter.
+    path = "joints.pin.coordinates.theta.stiffness.stiffness"
+    protocol = {"name": "stiffness", "conditions": {
+        "spring": {"soft": {"parameters": {path: 1.0}}, "nominal": {},
+                   "stiff": {"parameters": {path: 8.0}}},
+        "level": {"small": {"loads": {"torque": 0.5}}, "large": {"loads": {"torque": 1.5}}}},
+        "steps": [{"name": "hold", "increments": 1}]}
+    theta = run_protocol(hinge, protocol)["q"].sel(coordinate="theta", frame=0)
+    for name, k in (("soft", 1.0), ("nominal", K_SPRING), ("stiff", 8.0)):
+        np.testing.assert_allclose(theta.sel(spring=name), [0.5 / k, 1.5 / k], rtol=1e-9)
+
+
+def test_condition_parameters_are_checked(hinge):
+    base = {"name": "p", "steps": [{"name": "s"}]}
+    unknown = {**base, "conditions": {"c": {"a": {"parameters": {"elements.nope.law.force": 1}}}}}
+    with pytest.raises(ligsim.ProtocolError, match=re.escape(
+            "protocol p: conditions: parameters.elements.nope.law.force: must be a numeric "
+            "parameter of model hinge; got 'elements.nope.law.force'")):
+        run_protocol(hinge, unknown)
+    path = "elements.act.law.force"
+    clash = {**base, "conditions": {"x": {"a": {"parameters": {path: 1.0}}},
+                                    "y": {"b": {"parameters": {path: 2.0}}}}}
+    with pytest.raises(ligsim.ProtocolError, match=re.escape(
+            f"protocol p: conditions.y.b.parameters.{path}: set to different values by two "
+            "axes; got 1.0 and 2.0")):
+        run_protocol(hinge, clash)
+
+
 def test_actuator_tension_holds_the_prescribed_coordinate():
     model = ligsim.Model.from_spec(_hinge(mode="prescribed"))
     eq = ligsim.solve_equilibrium(model, prescribed={"theta": [0.0, 0.3]}, loads={"torque": 1.0},

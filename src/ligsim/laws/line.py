@@ -29,9 +29,11 @@ class LineLaw(Protocol):
     """What every line-element law provides."""
 
     name: str
-    #: Law parameters: (name, unit kind, default or None if required, must be positive).
+    #: Law parameters: (name, unit kind, default or None if required, rule), the rule one of
+    #: "positive", "nonnegative" (a stiffness or strength: 0 disables the element, as an
+    #: injury stage does) or "finite".
     #: Unit kinds are "force", "force/length" or "1"; files give them in the file's units.
-    parameters: tuple[tuple[str, str, float | None, bool], ...]
+    parameters: tuple[tuple[str, str, float | None, str], ...]
     #: Whether the law needs a slack (or neutral) length.
     needs_slack: bool
 
@@ -71,7 +73,8 @@ class _Blankevoort1991:
     """
 
     name: str = "Blankevoort1991"
-    parameters: tuple = (("stiffness", "force", None, True), ("eps_l", "1", 0.03, True))
+    parameters: tuple = (("stiffness", "force", None, "nonnegative"),
+                         ("eps_l", "1", 0.03, "positive"))
     needs_slack: bool = True
 
     def force(self, length, slack_length, *, stiffness, eps_l):
@@ -96,7 +99,7 @@ class _LinearTensionSpring:
     """
 
     name: str = "LinearTensionSpring"
-    parameters: tuple = (("stiffness", "force/length", None, True),)
+    parameters: tuple = (("stiffness", "force/length", None, "nonnegative"),)
     needs_slack: bool = True
 
     def force(self, length, slack_length, *, stiffness):
@@ -128,9 +131,9 @@ class _Thelen2003PassiveMuscle:
 
     name: str = "Thelen2003PassiveMuscle"
     parameters: tuple = (
-        ("max_force", "force", None, True),
-        ("shape", "1", 4.0, True),
-        ("eps0", "1", 0.6, True),
+        ("max_force", "force", None, "nonnegative"),
+        ("shape", "1", 4.0, "positive"),
+        ("eps0", "1", 0.6, "positive"),
     )
     needs_slack: bool = True
 
@@ -153,7 +156,7 @@ class _ConstantForce:
     """
 
     name: str = "ConstantForce"
-    parameters: tuple = (("force", "force", None, False),)
+    parameters: tuple = (("force", "force", None, "finite"),)
     needs_slack: bool = False
 
     def force(self, length, slack_length, *, force):

@@ -128,8 +128,9 @@ class PathPoint(_Strict):
 def _law_model(name: str) -> type[BaseModel]:
     law = LINE_LAWS[name]
     fields: dict[str, Any] = {"type": (Literal[name], ...)}
-    for pname, _unit, default, positive in law.parameters:
-        kind = Positive if positive else Finite
+    rules = {"positive": Positive, "nonnegative": NonNegative, "finite": Finite}
+    for pname, _unit, default, rule in law.parameters:
+        kind = rules[rule]
         fields[pname] = (kind, ... if default is None else default)
     return create_model(f"{name}Law", __base__=_Strict, **fields)
 

@@ -34,6 +34,9 @@ __all__ = ["run_protocol"]
 _BISECTIONS = 30
 #: Relative tolerance on the limited channel at the end of a limited ramp.
 _LIMIT_TOL = 1e-10
+#: Load-fraction bracket below which a limited ramp's end is final (the channel cannot be
+#: resolved more finely than the equilibrium tolerance allows).
+_FRACTION_TOL = 1e-12
 _MOMENT = {"N*m": 1.0, "N*mm": 1e-3}
 
 
@@ -95,7 +98,34 @@ class _Runner:
                 self._apply(self.protocol.conditions[axis][value], presc[i], loads[i])
         x = np.tile(self.model.params["coordinate_value"][list(self.s.free)], (n, 1))
         x = initial_unknowns(self.model, x, self.options.actuators)
+        self.per_condition = self._parameters(axes, labels)
         return axes, labels, _State(presc, loads, x, np.ones(n, bool))
+
+    def _parameters(self, axes: list[str], labels: list[tuple[str, ...]]) -> dict | None:
+        """SI parameter arrays that differ between conditions, (n, ...) each, or None."""
+        where = f"protocol {self.protocol.name}"
+        edited: dict[tuple, dict[str, np.ndarray]] = {}
+        rows = []
+        for label in labels:
+            changes: dict[str, Any] = {}
+            for axis, value in zip(axes, label, strict=True):
+                for path, v in self.protocol.conditions[axis][value].parameters.items():
+                    if path in changes and changes[path] != v:
+                        raise ProtocolError(f"{where}: conditions.{axis}.{value}.parameters."
+                                            f"{path}: set to different values by two axes; "
+                                            f"got {changes[path]!r} and {v!r}")
+                    changes[path] = v
+            key = tuple(sorted((k, str(v)) for k, v in changes.items()))
+            if key not in edited:
+                edited[key] = self._edited_params(changes, where)
+            rows.append(edited[key])
+        if len(edited) <= 1:
+            if edited and next(iter(edited)):  # every condition sets the same parameters
+                self.params = {k: jnp.asarray(v) for k, v in rows[0].items()}
+            return None
+        varying = [k for k in self.model.params
+                   if any(not np.array_equal(r[k], rows[0][k]) for r in rows)]
+        return {k: jnp.asarray(np.stack([r[k] for r in rows])) for k in varying} or None
 
     def _apply(self, setting: Setting, presc: np.ndarray, loads: np.ndarray) -> None:
         for name, v in setting.prescribed.items():
@@ -103,10 +133,33 @@ class _Runner:
         for name, v in setting.loads.items():
             loads[..., self.s.load_names.index(name)] = v * self.scale_load[name]
 
+    def _edited_params(self, changes: dict[str, Any], where: str) -> dict[str, np.ndarray]:
+        """The model's current params with ``changes`` (file units) set, in SI.
+
+        Set on the params, not rebuilt from the document, so models edited in memory (e.g.
+        identified values) keep their edits; the document's rules still check the values.
+        """
+        if not changes:
+            return self.model.params
+        for path in changes:
+            if path not in self.model.parameters:
+                raise ProtocolError(f"{where}: conditions: parameters.{path}: must be a "
+                                    f"numeric parameter of model {self.model.name}; got {path!r}")
+        try:
+            self.model.replace(changes)
+        except ValueError as err:
+            raise ProtocolError(f"{where}: conditions: parameters: {err}") from None
+        params = {k: np.array(v) for k, v in self.model.params.items()}
+        for path, value in changes.items():
+            loc = self.model.location(path)
+            params[loc.key][loc.index] = np.asarray(value, float) * loc.scale
+        return params
+
     def solve(self, presc: np.ndarray, loads: np.ndarray, x0: np.ndarray) -> dict[str, np.ndarray]:
         q_base = np.tile(self.model.params["coordinate_value"], (presc.shape[0], 1))
         q_base[:, list(self.s.prescribed)] = presc
-        out = solve_batch(self.s, self.options, self.params, q_base, loads, x0)
+        out = solve_batch(self.s, self.options, self.params, q_base, loads, x0,
+                          self.per_condition)
         return {k: np.asarray(v) for k, v in out.items()}
 
     def limit_si(self, limit) -> float:
@@ -124,38 +177,55 @@ class _Runner:
 
 
 def _bisect_limit(run: _Runner, start: _State, target: tuple[np.ndarray, np.ndarray],
-                  lo: np.ndarray, hi: np.ndarray, limit,
-                  crossing: np.ndarray) -> tuple[np.ndarray, dict]:
+                  lo: np.ndarray, hi: np.ndarray, limit, crossing: np.ndarray,
+                  at_hi: Mapping[str, np.ndarray]) -> tuple[np.ndarray, dict]:
     """Load fraction in [lo, hi] where |channel| meets the limit, for ``crossing`` conditions.
 
-    Regula falsi with the Illinois modification on ``g(f) = |channel(f)| - limit``, which
-    brackets the root like bisection but converges superlinearly: a few batched solves
-    instead of tens.
+    Regula falsi with the Anderson–Björck modification on ``g(f) = |channel(f)| - limit``:
+    it brackets the root like bisection but converges superlinearly, so a few batched
+    solves instead of tens. Each solve starts from the previous one's pose (the nearest
+    fraction), which keeps Newton's iterations few; the channel then meets the limit to
+    ``_LIMIT_TOL`` or to what the equilibrium tolerance resolves, whichever is coarser.
+    ``at_hi`` is the solution already at hand at ``hi``.
     """
     p0, l0 = start.prescribed, start.loads
     p1, l1 = target
     bound = run.limit_si(limit)
+    x = start.x
 
     def excess(f):
-        out = run.solve(p0 + f[:, None] * (p1 - p0), l0 + f[:, None] * (l1 - l0), start.x)
+        out = run.solve(p0 + f[:, None] * (p1 - p0), l0 + f[:, None] * (l1 - l0), x)
         return np.abs(run.channel(out, limit.channel)) - bound, out
 
     g_lo, _ = excess(lo)
-    g_hi, _ = excess(hi)
-    f, out = hi, None
+    out = at_hi
+    g_hi = np.abs(run.channel(out, limit.channel)) - bound
+    x = _unknowns(run, out)
+    f = hi
     for _ in range(_BISECTIONS):
         f = np.where(g_hi != g_lo, hi - g_hi * (hi - lo) / (g_hi - g_lo), 0.5 * (lo + hi))
         f = np.clip(f, np.minimum(lo, hi), np.maximum(lo, hi))
         g, out = excess(f)
-        if np.all(np.abs(g[crossing]) <= _LIMIT_TOL * bound):
+        x = _unknowns(run, out)
+        # Done where the channel meets the limit, or where the equilibrium no longer moves
+        # (Newton started within its tolerance: the channel is resolved as far as it can be).
+        settled = (np.abs(hi - lo) <= _FRACTION_TOL) | (out["iterations"] == 0)
+        if np.all((np.abs(g) <= _LIMIT_TOL * bound) | settled | ~crossing):
             break
         over = g > 0
-        # Illinois: halve the value kept at the end that did not move, to avoid stalling.
-        g_lo = np.where(over, g_lo * 0.5, g)
-        lo = np.where(over, lo, f)
-        g_hi = np.where(over, g, g_hi * 0.5)
-        hi = np.where(over, f, hi)
+        # Anderson-Björck: scale the value kept at the end that did not move.
+        kept = np.where(over, g_lo, g_hi)
+        replaced = np.where(over, g_hi, g_lo)
+        m = np.where(replaced != 0, 1.0 - g / np.where(replaced != 0, replaced, 1.0), 0.5)
+        kept = kept * np.where(m > 0, m, 0.5)
+        g_lo, lo = np.where(over, kept, g), np.where(over, lo, f)
+        g_hi, hi = np.where(over, g, kept), np.where(over, f, hi)
     return f, out
+
+
+def _unknowns(run: _Runner, out: Mapping[str, np.ndarray]) -> np.ndarray:
+    """The solver's unknowns at ``out``: free coordinates, then actuator tensions."""
+    return np.hstack([out["q"][:, list(run.s.free)], out["actuator_forces"]])
 
 
 def run_protocol(
@@ -219,7 +289,8 @@ def run_protocol(
                     lo = np.full(len(labels), f_prev)
                     cut, cut_out = _bisect_limit(
                         run, _State(begin.prescribed, begin.loads, state.x, active),
-                        (target_p, target_l), lo, np.full(len(labels), f), step.limit, over)
+                        (target_p, target_l), lo, np.full(len(labels), f), step.limit, over,
+                        out)
                     frac = np.where(over, cut, frac)
                     out = _select(over, cut_out, out)
                     presc = begin.prescribed + frac[:, None] * (target_p - begin.prescribed)
@@ -236,8 +307,7 @@ def run_protocol(
                            "prescribed": presc, "loads": loads, "active": active.copy()})
             if step.limit:
                 active = active & ~over
-            x = np.hstack([out["q"][:, list(model.structure.free)], out["actuator_forces"]])
-            state = _State(presc, loads, x, active)
+            state = _State(presc, loads, _unknowns(run, out), active)
             if progress:
                 progress(len(frames), total, f"{step.name} {k}/{step.increments}")
     return _dataset(run, axes, labels, frames)
@@ -275,9 +345,10 @@ def _dataset(run: _Runner, axes: list[str], labels: list[tuple[str, ...]],
     stacked = {key: np.stack([fr["out"][key] for fr in frames], axis=1)
                for key in ("q", "lengths", "forces", "reactions", "measures", "status",
                            "iterations", "actuator_forces")}
-    slack = frames[0]["out"]["slack"]
-    safe = np.where(slack > 0, slack, 1.0)
-    strain = np.where(slack > 0, stacked["lengths"] / safe - 1.0, 0.0)
+    slack = frames[0]["out"]["slack"]  # (n_elements,), or (n, n_elements) per condition
+    per_frame = slack[:, None, :] if slack.ndim == 2 else slack
+    safe = np.where(per_frame > 0, per_frame, 1.0)
+    strain = np.where(per_frame > 0, stacked["lengths"] / safe - 1.0, 0.0)
     shape = [len(run.protocol.conditions[a]) for a in axes]
 
     def unflatten(arr: np.ndarray) -> np.ndarray:
@@ -313,7 +384,9 @@ def _dataset(run: _Runner, axes: list[str], labels: list[tuple[str, ...]],
         actuator=list(run.protocol.actuators),
     )
     ds = xr.Dataset(variables, coords=coords)
-    ds["slack_length"] = (("element",), slack, {"units": "m"})
+    slack_dims = ("element",) if slack.ndim == 1 else (*cdims, "element")
+    ds["slack_length"] = (slack_dims, slack if slack.ndim == 1 else unflatten(slack),
+                          {"units": "m"})
     ds["channel_units"] = (("channel",), list(s.measure_units))
     ds.attrs.update(model=run.model.name, model_hash=run.model.hash, protocol=run.protocol.name,
                     ligsim_version=__version__, units="SI: m, N, rad, N*m")

@@ -8,6 +8,9 @@ A protocol document (YAML or Python) reads::
       position:
         neutral: {prescribed: {flexion: 0}}
         flexed: {prescribed: {flexion: 30}}
+      stage:                         # model parameters per condition (model file units)
+        intact: {}
+        torn: {parameters: {elements.ACL.law.stiffness: 0}}
     steps:
       - {name: preload, loads: {axial: 45}, increments: 3}
       - name: external_rotation
@@ -26,7 +29,7 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-__all__ = ["RESERVED_DIMENSIONS", "Limit", "ProtocolSpec", "Setting", "Step"]
+__all__ = ["RESERVED_DIMENSIONS", "Condition", "Limit", "ProtocolSpec", "Setting", "Step"]
 
 #: Dimension and coordinate names of protocol results, unavailable as condition axes.
 RESERVED_DIMENSIONS = frozenset({"frame", "step", "increment", "coordinate", "element",
@@ -55,6 +58,18 @@ class Setting(_Strict):
     loads: dict[str, Finite] = {}
 
 
+class Condition(Setting):
+    """A value of a condition axis: prescribed values, loads and model parameters.
+
+    ``parameters`` maps dotted model paths (as :meth:`ligsim.Model.replace`, in the model
+    file's units) to the value they take in this condition, e.g. an injury stage's
+    ``elements.ATFL.law.stiffness: 0``. Conditions that differ only in parameters still
+    solve as one batch: nothing recompiles.
+    """
+
+    parameters: dict[str, Finite | list[Finite]] = {}
+
+
 class Limit(_Strict):
     """Stop a ramp where ``|channel|`` (a coordinate or measure channel) reaches ``max``."""
 
@@ -77,7 +92,7 @@ class ProtocolSpec(_Strict):
     name: str = Field(min_length=1)
     description: str = ""
     units: ProtocolUnits = ProtocolUnits()
-    conditions: dict[str, dict[str, Setting]] = {}
+    conditions: dict[str, dict[str, Condition]] = {}
     steps: list[Step] = Field(min_length=1)
     #: ``{ConstantForce element: prescribed coordinate}`` whose tension holds that coordinate.
     actuators: dict[str, str] = {}

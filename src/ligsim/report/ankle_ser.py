@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-__all__ = ["qualitative_checks", "write_outputs"]
+__all__ = ["qualitative_checks", "stage_table", "write_outputs"]
 
 _STAGES = ("uninjured", "SER2", "SER4a", "SER4b")
 SYNTHETIC_NOTE = ("**The data are SYNTHETIC** (a virtual cadaver dataset generated from a "
@@ -67,6 +67,25 @@ def _md_table(df: pd.DataFrame, floatfmt: str = "{:.4g}") -> str:
     return "\n".join(lines)
 
 
+def stage_table(outcomes: pd.DataFrame) -> pd.DataFrame:
+    """Model and data outcome per test, position and stage.
+
+    Columns ``test, position``, then per stage (seed 000's order) ``<stage>`` (model) and
+    ``<stage> data``; deg, or mm for the MCS.
+    """
+    stages = [s for s in _STAGES if s in set(outcomes.stage)]
+    cols = {}
+    for col, label in (("model", ""), ("data", " data")):
+        p = outcomes.pivot_table(index=["test", "position"], columns="stage", values=col,
+                                 sort=False)
+        for st in stages:
+            if st in p.columns:
+                cols[st + label] = p[st]
+    out = pd.DataFrame(cols).reset_index()
+    return out[["test", "position", *[c for st in stages for c in (st, st + " data")
+                                      if c in out.columns]]]
+
+
 def write_outputs(out_dir: Path, *, summary: dict[str, Any], outcomes: pd.DataFrame,
                   tensions: pd.DataFrame, validation: pd.DataFrame, curves: pd.DataFrame,
                   checks: dict[str, Any]) -> dict[str, Any]:
@@ -103,6 +122,8 @@ def write_outputs(out_dir: Path, *, summary: dict[str, Any], outcomes: pd.DataFr
         _md_table(pear), "",
         "## RMSE per stage and test type (cf. Table 3; deg, mm for lateral translation)", "",
         _md_table(rm), "",
+        "## Outcomes per stage (model, and SYNTHETIC data means; deg, mm for the MCS)", "",
+        _md_table(stage_table(outcomes)), "",
         "## Qualitative findings of seed 000", "",
     ]
     for name, c in checks.items():

@@ -142,6 +142,7 @@ def solve_batch(
     q_base: Array,
     load_values: Array,
     x0: Array,
+    per_condition: Mapping[str, Array] | None = None,
 ) -> dict[str, Array]:
     """Compiled core: solve ``n`` conditions; every array input has a leading axis ``n``.
 
@@ -150,12 +151,23 @@ def solve_batch(
     structure, options : static
     params : dict of arrays
         SI parameters shared by the batch.
+    per_condition : dict of arrays, optional
+        Entries of ``params`` that differ between conditions, each with a leading axis
+        ``n``; ``slack`` is then per condition too, shape (n, n_elements).
     q_base : array, shape (n, n_coords)
         Every coordinate; prescribed and locked ones hold their values.
     load_values : array, shape (n, n_loads)
     x0 : array, shape (n, n_free)
         Starting values of the free coordinates.
     """
+    if per_condition:
+        def one(q, loads, x, changed):
+            merged = {**params, **changed}
+            slack = slack_lengths(structure, merged)
+            return {**_solve_one(structure, options, merged, slack, q, loads, x),
+                    "slack": slack}
+
+        return jax.vmap(one)(q_base, load_values, x0, dict(per_condition))
     slack = slack_lengths(structure, params)
     one = partial(_solve_one, structure, options, params, slack)
     out = jax.vmap(one)(q_base, load_values, x0)

@@ -90,8 +90,10 @@ def newton_solve(
         Largest change of each unknown per iteration (rad or m).
     options : NewtonOptions
     linearize : callable, optional
-        ``x (n,) -> (r (n,), dr/dx (n, n))`` in one pass (closed form); ``residual`` and its
-        forward-mode autodiff Jacobian when omitted.
+        ``x (n,) -> (r (n,), dr/dx (n, n))`` in one pass (closed form); forward-mode
+        autodiff of ``residual`` when omitted. Evaluated once per iteration, at the current
+        point: exact Newton (reusing the tangent of a trial point saves ~10 % on easy
+        batches but doubles the iterations of hard ones).
 
     Returns
     -------
@@ -119,16 +121,16 @@ def newton_solve(
         return (it < options.max_iter) & (status < 0)
 
     def body(state):
-        x, r, jac, damping, it, _ = state
+        x, r, damping, it, _ = state
+        jac = linear(x)[1]
         scale = jnp.maximum(jnp.linalg.norm(jac, axis=0), 1e-12)
         d = _step(jac, r, damping, scale)
         # Clip so no coordinate moves more than its step limit.
         d = d * jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(d), 1e-300)))
         current = 0.5 * jnp.sum(r**2)
-        r_full, jac_full = linear(x + d)  # the next tangent comes with the trial residual
 
         # Backtrack from the full step: halve until the merit drops (Armijo), at most
-        # ``line_search`` times. Usually the full step passes and costs nothing more.
+        # ``line_search`` times. Usually the full step passes and costs one residual.
         def short(search):
             alpha, r_t, k = search
             return (merit(r_t) >= current * (1.0 - 1e-4 * alpha)) & (k < options.line_search)
@@ -137,13 +139,10 @@ def newton_solve(
             alpha, _, k = search
             return alpha / 2, scaled(x + alpha / 2 * d), k + 1
 
-        alpha, r_t, k = jax.lax.while_loop(short, halve, (1.0, r_full, 0))
+        alpha, r_t, k = jax.lax.while_loop(short, halve, (1.0, scaled(x + d), 0))
         accepted = merit(r_t) < current * (1.0 - 1e-4 * alpha)
         x_new = jnp.where(accepted, x + alpha * d, x)
         r_new = jnp.where(accepted, r_t, r)
-        # After a step halved more than once, the tangent at x stays nearer than the one at
-        # x + d (recomputing it would cost a pass for the whole batch when any lane halves).
-        jac_new = jnp.where(accepted & (alpha >= 0.5), jac_full, jac)
         damping = jnp.where(accepted & (k == 0), damping * 0.1, damping * 10.0)
         damping = jnp.clip(damping, 1e-14, 1e10)
         status = jnp.where(
@@ -152,13 +151,13 @@ def newton_solve(
             jnp.where(done(r_new), int(Status.CONVERGED),
                       jnp.where(damping >= 1e10, int(Status.STALLED), -1)),
         )
-        return x_new, r_new, jac_new, damping, it + 1, status
+        return x_new, r_new, damping, it + 1, status
 
-    r0, jac0 = linear(x0)
+    r0 = scaled(x0)
     status0 = jnp.where(done(r0), int(Status.CONVERGED),
                         jnp.where(jnp.all(jnp.isfinite(r0)), -1, int(Status.NOT_FINITE)))
-    init = (x0, r0, jac0, jnp.asarray(1e-10), jnp.asarray(0), status0)
-    x, r, _, _, it, status = jax.lax.while_loop(cond, body, init)
+    init = (x0, r0, jnp.asarray(1e-10), jnp.asarray(0), status0)
+    x, r, _, it, status = jax.lax.while_loop(cond, body, init)
     status = jnp.where(status < 0, int(Status.MAX_ITERATIONS), status)
     # Floats, not ints: custom_root's tangent rule needs differentiable-typed aux outputs.
     info = {"status": status.astype(float), "iterations": it.astype(float)}

@@ -10,6 +10,10 @@ Every test returns its whole load–displacement curve (``run_stages``); identif
 synthetic data use the end-of-ramp equilibria (``EndOfRamp``), which are the same
 equilibria solved directly at the full test load.
 
+The robot loads act on a tool body held to the tibia by [S0]'s 6-DOF interface stiffness
+(joint ``robot_interface``, six free coordinates: the interface's deflection), so the
+interface compliance is in series with the ankle.
+
 Stages default to ``method="zero"``: removed ligaments get zero stiffness in the model's
 parameters, so every stage shares one compiled solver (``remove_elements`` changes the model
 structure and recompiles: about a minute per stage on 2 cores for this model). Both give
@@ -103,6 +107,16 @@ STAGES = {"uninjured": (), "SER2": _SER2, "SER4a": _SER4A, "SER4b": (*_SER4A, "d
 JOINT_DOFS = {"talocrural": ("tc_rx", "tc_ry", "tc_tx", "tc_tz"),
               "subtalar": ("st_hinge", "st_rx", "st_ry", "st_tx", "st_tz")}
 STRENGTH = "ligament_strength_coefficient"
+#: Weight of the prior term in :func:`identify`'s objective. The synthetic data's noise (3 %
+#: of the value per specimen, 15 specimens) leaves ~1 % on the means, i.e. a normalised RMSE
+#: floor of ~1e-2; a weight of that order makes a one-SD prior deviation cost as much as a
+#: misfit at the noise level. At 1e-3 the 23-parameter fit of the 12 uninjured means chases
+#: their noise (normalised RMSE 1e-4) through the reference strains the data do not
+#: determine, and the predicted stage trends flip (the dPTTL and instability checks fail).
+PRIOR_WEIGHT = 1e-2
+#: The robot-tibia interface joint (6-DOF stiffness in series with the ankle; not an FDK
+#: joint: never identified, never made quadratic).
+INTERFACE_JOINT = "robot_interface"
 
 
 def load(name: str = MODEL) -> Model:
@@ -186,13 +200,20 @@ def run_stages(model: Model, stages: Mapping[str, Iterable[str]] | None = None,
     """Run the protocol on every stage; stage -> dataset of every increment (whole curves)."""
     stages = stage_definitions() if stages is None else stages
     spec = protocol_spec(positions, increments)
-    out = {}
-    for name, removed in stages.items():
-        staged = stage_model(model, removed, method)
-        ds = run_protocol(staged, spec, on_fail=on_fail)
-        ds.attrs["removed"] = ",".join(removed)
-        out[name] = ds
-    return out
+    if method == "remove":  # a structure per stage: one protocol run (and compile) each
+        runs = {name: run_protocol(stage_model(model, removed, method), spec, on_fail=on_fail)
+                for name, removed in stages.items()}
+    else:  # stages as a condition axis of zeroed stiffnesses: every stage in one batch
+        for removed in stages.values():
+            alive_mask(model, removed)  # names checked with the study's message
+        spec["conditions"]["stage"] = {
+            name: {"parameters": {f"elements.{n}.law.stiffness": 0.0 for n in removed}}
+            for name, removed in stages.items()}
+        both = run_protocol(model, spec, on_fail=on_fail)
+        runs = {name: both.sel(stage=name, drop=True) for name in stages}
+    for name, ds in runs.items():
+        ds.attrs = {**ds.attrs, "removed": ",".join(stages[name])}  # selections share attrs
+    return runs
 
 
 def _frames(ds: xr.Dataset, test: str) -> tuple[int, np.ndarray]:
@@ -463,7 +484,7 @@ def quadratic_fdk(model: Model, ratio: float = 1.0, reference: Mapping[str, floa
                   ) -> Model:
     """The quadratic FDK option ([S0] Discussion).
 
-    Every FDK coordinate gets
+    Every FDK coordinate (not the robot interface's) gets
     ``law: quadratic`` with ``k2 = ratio * k / d_ref`` so that the quadratic term equals the
     linear one at ``d_ref`` (ASSUMPTION: 0.1 rad for rotations, 1 mm for translations).
 
@@ -473,7 +494,7 @@ def quadratic_fdk(model: Model, ratio: float = 1.0, reference: Mapping[str, floa
     changes = {}
     for jn, joint in model.spec.joints.items():
         for cn, c in joint.coordinates.items():
-            if c.stiffness is None:
+            if c.stiffness is None or jn == INTERFACE_JOINT:
                 continue
             base = f"joints.{jn}.coordinates.{cn}.stiffness"
             changes[f"{base}.law"] = "quadratic"
@@ -503,7 +524,7 @@ class Identification:
     singular_values: np.ndarray
     resolution: dict[str, float]
     status: int
-    prior_weight: float = 1e-3
+    prior_weight: float = PRIOR_WEIGHT
 
     def as_dict(self) -> dict[str, Any]:
         """JSON-ready summary."""
@@ -550,7 +571,7 @@ def target_vector(data: pd.DataFrame, labels: Sequence[tuple[str, str]],
 
 def identify(model: Model, data: pd.DataFrame, *, names: Sequence[str] | None = None,
              free: Sequence[str] | None = None, positions: str = "experimental",
-             prior_weight: float = 1e-3, start: Mapping[str, float] | None = None,
+             prior_weight: float = PRIOR_WEIGHT, start: Mapping[str, float] | None = None,
              maxiter: int = 60, ftol: float = 1e-12) -> Identification:
     """Fit the uninjured data by SLSQP on the RMSE, with implicit gradients.
 

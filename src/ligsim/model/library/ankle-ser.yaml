@@ -3,7 +3,7 @@
 name: ankle-ser
 description: 'Seed 000 ankle SER injury model: calcaneus fixed, talus on a subtalar hinge, tibia on a
   talocrural hinge, fibula on the tibia, FDK linear stiffness in the other DOFs, 13 Blankevoort ligaments,
-  robot loads on the tibia.'
+  robot loads on a tool body held to the tibia by the 6-DOF interface stiffness.'
 units:
   length: mm
   angle: rad
@@ -14,6 +14,7 @@ bodies:
 - talus
 - tibia
 - fibula
+- robot
 joints:
   foot_fixture:
     parent: ground
@@ -79,7 +80,7 @@ joints:
         mode: free
         stiffness:
           law: linear
-          stiffness: 10000.0
+          stiffness: 10.0
           neutral: 0.0
   talocrural:
     parent: talus
@@ -137,7 +138,7 @@ joints:
         mode: free
         stiffness:
           law: linear
-          stiffness: 10000.0
+          stiffness: 10.0
           neutral: 0.0
   tibiofibular:
     parent: tibia
@@ -176,6 +177,58 @@ joints:
         stiffness:
           law: linear
           stiffness: 100.0
+          neutral: 0.0
+  robot_interface:
+    parent: tibia
+    child: robot
+    coordinates:
+      robot_tx:
+        type: translation
+        axis: x
+        mode: free
+        stiffness:
+          law: linear
+          stiffness: 70700.0
+          neutral: 0.0
+      robot_ty:
+        type: translation
+        axis: y
+        mode: free
+        stiffness:
+          law: linear
+          stiffness: 70700.0
+          neutral: 0.0
+      robot_tz:
+        type: translation
+        axis: z
+        mode: free
+        stiffness:
+          law: linear
+          stiffness: 70700.0
+          neutral: 0.0
+      robot_rx:
+        type: rotation
+        axis: x
+        mode: free
+        stiffness:
+          law: linear
+          stiffness: 14700.0
+          neutral: 0.0
+      robot_ry:
+        type: rotation
+        axis: y
+        mode: free
+        stiffness:
+          law: linear
+          stiffness: 14700.0
+          neutral: 0.0
+      robot_rz:
+        type: rotation
+        axis: z
+        mode: free
+        stiffness:
+          law: linear
+          stiffness: 14700.0
           neutral: 0.0
 landmarks:
   calcaneus_node:
@@ -440,7 +493,7 @@ elements:
 loads:
   axial_preload:
     kind: force
-    body: tibia
+    body: robot
     direction:
     - 0
     - -1
@@ -448,7 +501,7 @@ loads:
     frame: body
   lateral_force:
     kind: force
-    body: tibia
+    body: robot
     direction:
     - 0
     - 0
@@ -460,7 +513,7 @@ loads:
     frame: body
   axial_moment:
     kind: moment
-    body: tibia
+    body: robot
     direction:
     - 0
     - 1
@@ -468,7 +521,7 @@ loads:
     frame: body
   valgus_moment:
     kind: moment
-    body: tibia
+    body: robot
     direction:
     - 1
     - 0
@@ -509,8 +562,19 @@ measures:
       - -1
 metadata:
   seed: seed 000 (Shayestehpour et al. 2025, Foot Ankle Orthop, doi:10.1177/24730114251356497)
-  units_note: Rotational stiffnesses of seed 000 ('N/radian' as printed) are read as N*m/rad (scripts/build_ankle_ser_model.py
-    ROTATIONAL_UNIT, the one place this is decided; reasons there). Translational ones are N/mm as printed.
+  units_note: 'Rotational stiffnesses of seed 000 (''N/radian'' as printed) are read as N*m/rad (scripts/build_ankle_ser_model.py
+    ROTATIONAL_UNIT, the one place this is decided; reasons there). Translational ones (''N/mm'' as printed)
+    are read ''bounds-N/m'' (TRANSLATIONAL_READING, the one place; reasons there): ''bounds-N/m'' keeps
+    the identified X values in N/mm and reads the two 10 000 values at the optimiser bound (Z, along the
+    hinge = the MCS direction) as N/m = 10 N/mm.'
+  medial_clear_space: 'seed 000 Outcomes + Fig. 5: MCS = distance from a medial-talus node to a medial-malleolus
+    node parallel to the superior talar surface (the widest gap between the malleolus'' lateral border
+    and the talus'' medial side), in the lateral translation test (30 N displacing the tibia medially,
+    45 N preload). Model: measure medial_clear_space = (medial_malleolus - medial_talus) . (-z of the
+    talus), positive when the gap opens. The talocrural FDK DOF along it is tc_tz (translation along the
+    hinge axis, the Gait2392 ankle axis, 0.98 along the talus z); talar tilt tc_rx (seed: 0.00 N/radian)
+    opens it too, by the nodes'' 6 mm depth below the joint centre per radian. tc_tz is the seed''s ''Talocrural
+    joint linear Z'' (the AnyBody revolute joint turns about its z): 10 000 read per TRANSLATIONAL_READING.'
   sources:
     joint_stiffness: 'shared/data/seed000_protocol_and_parameters.csv rows ''... stiffness ...'', source
       column: seed 000 (Shayestehpour et al. 2025, Foot Ankle Orthop, doi:10.1177/24730114251356497) supplementary
@@ -525,18 +589,19 @@ metadata:
       \ CFL, PTFL, dATTL (ATTL), dPTTL (PTTL), TCL, TNL; README \xA71.3 ASSUMPTION table for sPTTL, TSL,\
       \ pTCL, IoL, ATiFL, PTiFL"
     ligament_topology: gm_foot_ankle_ligaments.csv prox/dist segments; seed 000 Figs 1-2 (bones joined)
-  fdk_stiffness_SI:
+  fdk_stiffness_file_units:
+    unit: N/mm (translations), N*m/rad (rotations)
     st_hinge: 2623.91
     st_rx: 3986.59
     st_ry: 301.73
     st_tx: 1943.75
     st_ty: 10000.0
-    st_tz: 10000.0
+    st_tz: 10.0
     tc_rx: 1.0
     tc_ry: 38.26
     tc_tx: 5403.54
     tc_ty: 10000.0
-    tc_tz: 10000.0
+    tc_tz: 10.0
   ligament_strength:
     coefficient: 5.0
     rule: 'k_i = c * k_ATFL * (A_i/A_ATFL) * (L_ATFL/L_i) [N/mm], A_i = A_ATFL (ASSUMPTION: no cross-sections
@@ -598,8 +663,9 @@ metadata:
         k_N_per_mm_unit_coefficient: 10.827267
         base_stiffness_N_per_strain: 194.8908
   assumptions:
-    tc_ty: '10000.0 N/mm: not in the seed table (compressive DOF); set to the 10 000 N/mm the table gives
-      its Z translations (an optimiser bound)'
+    tc_ty: '10000.0 N/mm: not in the seed table: the compressive DOF is no FDK DOF there (kinematically
+      rigid, bone on bone); 10 000 N/mm is a near-rigid stand-in (45 N preload: 4.5 um), not a reading
+      of the table'
     st_ty: '10000.0 N/mm: as tc_ty'
     tc_rx_floor: '1.0 N*m/rad: the seed''s 0.00 leaves the talar tilt held by ligaments alone; a 1 N*m/rad
       floor keeps equilibrium unique once the deltoid is cut (2 N*m would turn it 115 deg, so ligaments
@@ -613,17 +679,28 @@ metadata:
     strength_coefficient: default 5.0; identified by calibration
     landmarks: 'ASSUMPTION: calcaneus node 45 mm below the ankle centre, superior tibia node 400 mm above,
       MCS nodes 3 mm apart (normal MCS < 4 mm, McCormack 2022 criterion in ankle_literature_values.csv)'
-    tool_centre_point: loads act at the ankle centre (robot TCP); preload at the plateau along the tibial
-      axis
+    tool_centre_point: 'the loads act on the robot body: the lateral force at the ankle centre (robot
+      TCP), the preload at the plateau along the tibial axis, moments about the robot''s axes'
     fibula_origin: distal syndesmosis, world (-2, 15, 20) mm
   frames: mm, x anterior, y superior, z lateral (right leg); world origin at the Gait2392 ankle centre;
     all body frames parallel to it in the neutral pose
   robot_interface:
     translational_N_per_mm: 70700.0
     rotational_N_m_per_rad: 14700.0
-    source: 'shared/data/seed000_protocol_and_parameters.csv: seed 000 (Shayestehpour et al. 2025, Foot
-      Ankle Orthop, doi:10.1177/24730114251356497)'
-    how: 'not a solved body in the default model: a robot tool body on six free coordinates plus this
-      bushing adds 6 stiff DOFs (compile > 3 min on 2 cores, and the near-rigid, zero-stiffness tool body
-      stalls the damped Newton). In series it adds 2/14700 rad = 0.008 deg and 30/70700 mm = 0.4 um to
-      the test outcomes; build with --robot to write a variant that solves it.'
+    formulation: springs
+    source: 'shared/data/seed000_protocol_and_parameters.csv rows ''robot-tibia interface ...'': seed
+      000 (Shayestehpour et al. 2025, Foot Ankle Orthop, doi:10.1177/24730114251356497) Methods (translational
+      as printed, N/mm; rotational per ROTATIONAL_UNIT)'
+    how: 'solved in series: a robot tool body on joint robot_interface (child of the tibia at the plateau,
+      six free coordinates = the interface deflection, linear stiffness = the interface''s) carries all
+      loads. Relative coordinates keep the tangent block-diagonal, so Newton converges in 5-8 iterations
+      at the default 1e-6 N / N*m tolerances (the interface residual k*u - load is exact to ~1e-8 N in
+      float64) and the compile time is that of the rigid model (~17 s for the 12-test batch on 2 cores;
+      the bushings: form of the same energy ~31 s). The tool deflects by load/k (45 N: 0.64 um; 30 N x
+      0.43 m: 0.88 mrad; 2 N*m: 0.14 mrad), which tilts the preload line against the tibia; effect on
+      the outcomes, measured against --interface rigid: external/internal rotation unchanged (< 1e-13
+      relative: the axial moment turns the robot about the tibial axis, along the preload); valgus -0.1
+      %; MCS -0.01..+1.0 % (uninjured to SER4a), -4.3..-8.0 % = -0.09..-0.18 mm (SER4b): the 12.9 N*m
+      frontal moment of the 30 N at the TCP, 0.43 m below the flange, tilts the robot 0.88 mrad, and the
+      45 N preload along the robot axis then adds 0.017 N*m about the SER4b talar tilt, which only the
+      lateral ligaments and the 1 N*m/rad tc_rx floor hold.'
