@@ -200,6 +200,12 @@ def test_estimator_equals_dataset_and_batch(model):
     ds = at.torque_dataset(model, *np.rad2deg(angles).T)
     np.testing.assert_allclose(est.batch(angles), ds.torque.values, rtol=1e-11, atol=1e-11)
     np.testing.assert_allclose(est(*angles[3]), ds.torque.values[3], rtol=1e-11, atol=1e-11)
+    # More poses than one chunk: padded, split over threads, reassembled in order.
+    many = RNG.uniform(-0.6, 0.6, (at._CHUNK + 5, 3))
+    out = est.batch(many)
+    assert out.shape == (at._CHUNK + 5, 3)
+    for i in (0, at._CHUNK - 1, at._CHUNK, at._CHUNK + 4):
+        np.testing.assert_allclose(out[i], est(*many[i]), rtol=1e-12, atol=1e-12)
 
 
 # ── scaling ─────────────────────────────────────────────────────────────────

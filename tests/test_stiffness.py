@@ -97,3 +97,18 @@ def test_closed_form_stiffness_equals_autodiff_jacobian(bushing):
         np.testing.assert_allclose(stiffness, reference, rtol=1e-10, atol=1e-10)
 
 
+
+
+def test_element_generalized_forces_are_tension_times_moment_arm():
+    from ligsim.model.forces import element_forces
+    from ligsim.model.kinematics import element_geometry
+
+    structure, params, slack = _setup(False)
+    rng = np.random.default_rng(7)
+    for _ in range(3):
+        q = jnp.asarray(rng.normal(0.0, 0.4, len(structure.coordinate_names)))
+        lengths, arms = element_geometry(structure, params, q)
+        expected = element_forces(structure, params, lengths, slack) @ arms
+        assert float(jnp.max(jnp.abs(expected))) > 1.0
+        np.testing.assert_allclose(statics.element_generalized_forces(structure, params, q, slack),
+                                   expected, rtol=1e-12, atol=1e-12)

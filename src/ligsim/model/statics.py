@@ -36,7 +36,7 @@ from ligsim.model.forces import _frame_energy, element_forces
 from ligsim.model.kinematics import _forward, _moves, _segments, body_poses
 from ligsim.model.model import Structure
 
-__all__ = ["forces_and_stiffness", "generalized_forces"]
+__all__ = ["element_generalized_forces", "forces_and_stiffness", "generalized_forces"]
 
 Array = Any
 Params = dict[str, Array]
@@ -60,14 +60,24 @@ def _static(structure: Structure) -> dict[str, np.ndarray]:
     span[np.arange(len(starts)), ends] += 1.0
     span[np.arange(len(starts)), starts] -= 1.0
     nb = len(structure.body_names)
+    # Path points are handled grouped by body (one small matmul per body, no gathers);
+    # every per-point matrix below is in that order.
+    bodies = np.asarray(structure.point_bodies, int)
+    order = np.argsort(bodies, kind="stable")
+    groups = tuple((int(b), int(np.searchsorted(bodies[order], b)),
+                    int(np.searchsorted(bodies[order], b, side="right")))
+                   for b in np.unique(bodies))
     return {
         "is_rotation": np.asarray([t == "rotation" for t in structure.coordinate_types]),
         "moves": moves,
         "both": both,
         "hessian_weight": both * (before + 0.5 * np.eye(nc)),  # symmetrised below
         "turns": both * before,  # [b, a, c]: a before c, both move body b
-        "span": span,
-        "point_onehot": np.eye(nb)[list(structure.point_bodies)].reshape(-1, nb),
+        "point_order": order,
+        "point_groups": groups,
+        "span": span[:, order],
+        "point_onehot": np.eye(nb)[bodies[order]].reshape(-1, nb),
+        "point_moves": moves[bodies[order]],
         "load_onehot": np.eye(nb)[list(structure.load_bodies)].reshape(-1, nb),
         "follower": np.asarray([f == "body" for f in structure.load_frames], float),
         "is_force": np.asarray([k == "force" for k in structure.load_kinds], float),
@@ -95,10 +105,20 @@ def _place(rot: Array, org: Array, onehot: np.ndarray, local: Array) -> Array:
     return jnp.sum(every * onehot[:, :, None], axis=1) + onehot @ org
 
 
+def _place_grouped(rot: Array, org: Array, groups: tuple, local: Array) -> Array:
+    """Ground positions of points ``local`` (P, 3) sorted by body into ``groups``.
+
+    ``groups`` holds (body, start, stop) slices; ground's points (body 0) stay as they are.
+    """
+    parts = [local[a:e] if b == 0 else local[a:e] @ rot[b].T + org[b] for b, a, e in groups]
+    return jnp.concatenate(parts) if parts else local
+
+
 def _line_state(structure: Structure, params: Params, rot: Array, org: Array, slack: Array):
-    """Path points, segment geometry, element lengths, tensions and ``df/dL``."""
+    """Path points (grouped by body), segment geometry, element lengths, tensions, ``df/dL``."""
     st = _static(structure)
-    pts = _place(rot, org, st["point_onehot"], params["point_position"])
+    local = params["point_position"][st["point_order"]]
+    pts = _place_grouped(rot, org, st["point_groups"], local)
     _, _, owner = _segments(structure)
     d = st["span"] @ pts
     seg = jnp.sqrt(d[:, 0] ** 2 + d[:, 1] ** 2 + d[:, 2] ** 2)
@@ -136,7 +156,7 @@ def _loading(structure: Structure, params: Params, rot, org, slack, load_values)
         pts, u, _, owner, tension, _ = line
         points.append(pts)
         forces.append(-st["span"].T @ ((tension @ owner)[:, None] * u))
-        bodies += list(structure.point_bodies)
+        bodies += list(np.asarray(structure.point_bodies)[st["point_order"]])
     couples, couple_bodies = jnp.zeros((0, 3)), []
     if structure.load_names:
         idx, onehot = np.asarray(structure.load_bodies, int), st["load_onehot"]
@@ -206,6 +226,29 @@ def generalized_forces(
     return total
 
 
+def element_generalized_forces(
+    structure: Structure, params: Params, q: Array, slack: Array
+) -> Array:
+    """``Σ_e f_e r_e``: the line elements' generalized forces alone, (n_coords,) N or N·m.
+
+    The tissue torque of a joint (no springs, loads, bushings or contacts), through body
+    wrenches: cheaper than tensions times moment arms when the arms are not needed.
+    """
+    if not structure.coordinate_names or not structure.element_names:
+        return jnp.zeros(len(structure.coordinate_names))
+    rot, org, omega, v = _twists(structure, params, q)
+    st = _static(structure)
+    pts, u, _, owner, tension, _ = _line_state(structure, params, rot, org, slack)
+    forces = -st["span"].T @ ((tension @ owner)[:, None] * u)
+    moments = jnp.cross(pts, forces)
+    total = jnp.zeros(len(structure.coordinate_names))
+    for b, a, e in st["point_groups"]:  # per body: Σ_c moves (ω_c·M_b + v_c·F_b)
+        if b:
+            wrench = omega @ jnp.sum(moments[a:e], axis=0) + v @ jnp.sum(forces[a:e], axis=0)
+            total = total + st["moves"][b] * wrench
+    return total
+
+
 def _line_stiffness(structure: Structure, line: tuple, omega: Array, v: Array) -> Array:
     """Material and string stiffness of the line elements, (nc, nc).
 
@@ -214,7 +257,7 @@ def _line_stiffness(structure: Structure, line: tuple, omega: Array, v: Array) -
     """
     pts, u, seg, owner, forces, rates = line
     st = _static(structure)
-    on = st["moves"][np.asarray(structure.point_bodies, int)]
+    on = st["point_moves"]
     velocity = (jnp.cross(pts[:, None, :], omega[None, :, :]) * -1.0 + v[None]) * on[..., None]
     nc = omega.shape[0]
     g_mat = jnp.swapaxes((st["span"] @ velocity.reshape(len(on), -1)).reshape(-1, nc, 3), 1, 2)

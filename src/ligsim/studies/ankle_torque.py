@@ -23,7 +23,9 @@ References
 from __future__ import annotations
 
 import math
+import os
 from collections.abc import Mapping
+from concurrent.futures import ThreadPoolExecutor
 from importlib import metadata, resources
 from pathlib import Path
 from typing import Any, Literal
@@ -39,9 +41,9 @@ from numpy.typing import ArrayLike, NDArray
 from ligsim._errors import ModelError
 from ligsim.analysis.metrics import mad, nrmsd, rmsd
 from ligsim.model.evaluate import evaluate_poses
-from ligsim.model.forces import element_forces
-from ligsim.model.kinematics import element_lengths, moment_arms, slack_lengths
+from ligsim.model.kinematics import element_lengths, slack_lengths
 from ligsim.model.model import Model
+from ligsim.model.statics import element_generalized_forces
 
 __all__ = [
     "DOFS",
@@ -181,8 +183,8 @@ def torque_dataset(
 def _torque_kernel(model: Model):
     """A pure function (3,) angles [dp, ie, aa] rad → (3,) torques N·m for ``model``.
 
-    The core's closed-form moment arms and laws with the model's numbers baked in as
-    constants: ``Q = Σ f_e r_e`` (tissue torque on the foot).
+    The core's tissue generalized forces ``Q = Σ f_e r_e`` (through body wrenches, no
+    per-element moment arms) with the model's numbers baked in as constants.
     """
     st = model.structure
     params = {k: jnp.asarray(v) for k, v in model.params.items()}
@@ -191,11 +193,13 @@ def _torque_kernel(model: Model):
     base = jnp.asarray(model.params["coordinate_value"])
 
     def kernel(angles):
-        q = base.at[index].set(angles)
-        forces = element_forces(st, params, element_lengths(st, params, q), slack)
-        return (forces @ moment_arms(st, params, q))[index]
+        return element_generalized_forces(st, params, base.at[index].set(angles), slack)[index]
 
     return kernel
+
+
+_CHUNK = 8192  # poses per compiled batch call (PassiveTorqueEstimator.batch)
+_BLOCK = 1024  # poses per vmapped block inside a call
 
 
 class PassiveTorqueEstimator:
@@ -227,9 +231,10 @@ class PassiveTorqueEstimator:
         self.model = model
         kernel = _torque_kernel(model)
         self._one = jax.jit(kernel)
-        # Batches run in vmapped chunks of 256 poses: the chunk's temporaries stay in cache,
-        # about twice the throughput of one vmap over everything on CPU.
-        self._batch = jax.jit(lambda a: jax.lax.map(kernel, a, batch_size=256))
+        # Batches run as chunks of _CHUNK poses, one per CPU thread at a time, each chunk a
+        # loop of vmapped blocks of _BLOCK (the block's temporaries stay in cache: about
+        # twice the throughput of one vmap over everything).
+        self._batch = jax.jit(lambda a: jax.lax.map(kernel, a, batch_size=_BLOCK))
         self._one(np.zeros(3))
 
     def __call__(self, dp: float, ie: float, aa: float) -> NDArray[np.float64]:
@@ -242,7 +247,17 @@ class PassiveTorqueEstimator:
 
     def batch(self, angles: ArrayLike) -> NDArray[np.float64]:
         """Torques (n, 3) N·m at angles (n, 3) rad, columns dp, ie, aa."""
-        return np.asarray(self._batch(jnp.asarray(np.atleast_2d(angles), dtype=jnp.float64)))
+        angles = np.atleast_2d(np.asarray(angles, dtype=np.float64))
+        n = angles.shape[0]
+        padded = np.zeros((-(-n // _CHUNK) * _CHUNK, 3))  # one compiled shape for every n
+        padded[:n] = angles
+        chunks = [padded[i:i + _CHUNK] for i in range(0, len(padded), _CHUNK)]
+        if len(chunks) == 1:
+            return np.asarray(self._batch(chunks[0]))[:n]
+        with ThreadPoolExecutor(min(len(chunks), os.cpu_count() or 1)) as pool:
+            # XLA releases the GIL while it runs, so the chunks use every core.
+            parts = list(pool.map(lambda c: np.asarray(self._batch(c)), chunks))
+        return np.concatenate(parts)[:n]
 
 
 # ── Rasmussen 2005 scaling ──────────────────────────────────────────────────
