@@ -127,6 +127,12 @@ def _latency(fn, poses, repeat=1):
     return np.percentile(times, 50), np.percentile(times, 99)
 
 
+def _seconds(fn, *args) -> float:
+    t0 = time.perf_counter()
+    fn(*args)
+    return time.perf_counter() - t0
+
+
 def run(n_single: int, n_batch: int) -> dict:
     """Measure everything; return the numbers."""
     model = load_base_model()
@@ -137,18 +143,19 @@ def run(n_single: int, n_batch: int) -> dict:
     _latency(est, poses[:200])
     lig_p50, lig_p99 = _latency(est, poses, repeat=3)
     est.batch(big)
-    t0 = time.perf_counter()
-    lig_batch = est.batch(big)
-    lig_rate = n_batch / (time.perf_counter() - t0)
+    # Best of five for both tools: a shared machine's other jobs only ever slow a run down.
+    lig_rate = max(n_batch / _seconds(est.batch, big) for _ in range(5))
     osm = OpenSimTorque(model)
     _latency(osm, poses[:50])
-    t0 = time.perf_counter()
-    ref = np.array([osm(*p) for p in poses])
-    osim_rate = n_single / (time.perf_counter() - t0)
+    ref, osim_rate = [], 0.0
+    for part in np.array_split(poses, 5):
+        t0 = time.perf_counter()
+        ref += [osm(*p) for p in part]
+        osim_rate = max(osim_rate, len(part) / (time.perf_counter() - t0))
+    ref = np.array(ref)
     osim_p50, osim_p99 = _latency(osm, poses[:500])
     ours = est.batch(poses)
     rel = np.abs(ours - ref).max() / np.abs(ref).max()
-    del lig_batch
     return {"lig_p50_us": lig_p50 * 1e6, "lig_p99_us": lig_p99 * 1e6, "lig_rate": lig_rate,
             "osim_p50_us": osim_p50 * 1e6, "osim_p99_us": osim_p99 * 1e6,
             "osim_rate": osim_rate, "max_rel_diff": rel, "n_single": n_single,
@@ -183,7 +190,8 @@ OpenSim over {r["n_single"]} random poses:
 {r['max_rel_diff']:.1e} of the largest torque. ligsim latency: `PassiveTorqueEstimator`
 (one jit-compiled call + NumPy conversion, synchronous CPU dispatch as in `ligsim torque`)
 over {3 * r['n_single']} calls; batch:
-`PassiveTorqueEstimator.batch` on {r['n_batch']} poses (vmapped chunks of 256). Goals
+`PassiveTorqueEstimator.batch` on {r['n_batch']} poses (chunks of 8192 over {os.cpu_count()} CPU
+threads, each a loop of vmapped blocks of 1024); both rates are the best of five. Goals
 (issue 3): ≥ 50× OpenSim batched — {"met" if rate >= 50 else "NOT met"} ({rate:.0f}×);
 p99 < 100 µs — {"met" if r['lig_p99_us'] < 100 else "NOT met"} ({r['lig_p99_us']:.0f} µs).
 Shared machines are noisy (p99 is dominated by scheduling on a loaded machine): compare

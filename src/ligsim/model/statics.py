@@ -239,13 +239,14 @@ def element_generalized_forces(
     rot, org, omega, v = _twists(structure, params, q)
     st = _static(structure)
     pts, u, _, owner, tension, _ = _line_state(structure, params, rot, org, slack)
-    forces = -st["span"].T @ ((tension @ owner)[:, None] * u)
-    moments = jnp.cross(pts, forces)
+    pull = (tension @ owner)[:, None] * u
     total = jnp.zeros(len(structure.coordinate_names))
-    for b, a, e in st["point_groups"]:  # per body: Σ_c moves (ω_c·M_b + v_c·F_b)
-        if b:
-            wrench = omega @ jnp.sum(moments[a:e], axis=0) + v @ jnp.sum(forces[a:e], axis=0)
-            total = total + st["moves"][b] * wrench
+    for b, a, e in st["point_groups"]:  # per moving body: Σ_c moves (ω_c·M_b + v_c·F_b)
+        if not st["moves"][b].any():
+            continue
+        forces = -st["span"][:, a:e].T @ pull
+        moment = jnp.sum(jnp.cross(pts[a:e], forces), axis=0)
+        total = total + st["moves"][b] * (omega @ moment + v @ jnp.sum(forces, axis=0))
     return total
 
 
