@@ -164,12 +164,14 @@ def _time_core(model: ligsim.Model, ordered: np.ndarray, repeats: int) -> float:
     return statistics.median(times[1:])
 
 
-def _time_pieces(model: ligsim.Model, ordered: np.ndarray, repeats: int) -> tuple[float, float]:
-    """Per-case time (s) of ligsim's batched residual and of its tangent (``jacfwd``)."""
+def _time_pieces(model: ligsim.Model, ordered: np.ndarray,
+                 repeats: int) -> tuple[float, float, float]:
+    """Per-case time (s): batched residual, closed-form residual + tangent (what Newton
+    evaluates), and the tangent by forward-mode autodiff (for comparison)."""
     import jax
 
-    from ligsim.model.forces import generalized_forces
     from ligsim.model.kinematics import slack_lengths
+    from ligsim.model.statics import forces_and_stiffness, generalized_forces
 
     s = model.structure
     params = {k: jax.numpy.asarray(v) for k, v in model.params.items()}
@@ -179,8 +181,11 @@ def _time_pieces(model: ligsim.Model, ordered: np.ndarray, repeats: int) -> tupl
     def residual(x, values):
         return generalized_forces(s, params, x, values, slack)
 
+    def linearized(x, values):
+        return forces_and_stiffness(s, params, x, values, slack)
+
     out = []
-    for fn in (jax.vmap(residual), jax.vmap(jax.jacfwd(residual))):
+    for fn in (jax.vmap(residual), jax.vmap(linearized), jax.vmap(jax.jacfwd(residual))):
         fn = jax.jit(fn)
         jax.block_until_ready(fn(q, ordered))
         times = []
@@ -189,7 +194,7 @@ def _time_pieces(model: ligsim.Model, ordered: np.ndarray, repeats: int) -> tupl
             jax.block_until_ready(fn(q, ordered))
             times.append(time.perf_counter() - start)
         out.append(statistics.median(times) / len(ordered))
-    return out[0], out[1]
+    return out[0], out[1], out[2]
 
 
 def run(n_cases: int, n_scipy: int, repeats: int) -> dict:
@@ -217,7 +222,7 @@ def run(n_cases: int, n_scipy: int, repeats: int) -> dict:
         scipy_time += time.perf_counter() - start
     ligsim_time = statistics.median(times)
     core_time = _time_core(model, ordered, repeats)
-    residual_time, tangent_time = _time_pieces(model, ordered, repeats)
+    residual_time, tangent_time, autodiff_time = _time_pieces(model, ordered, repeats)
 
     q_ligsim = eq.q[:n_scipy]
     residual_of_ligsim = np.array([joint.residual(q, f) for q, f in zip(q_ligsim, loads[:n_scipy],
@@ -226,6 +231,7 @@ def run(n_cases: int, n_scipy: int, repeats: int) -> dict:
         "n_cases": n_cases, "n_scipy": n_scipy, "repeats": repeats,
         "first_call_s": first_call, "ligsim_s": ligsim_time, "ligsim_all_s": times,
         "core_s": core_time, "residual_s": residual_time, "tangent_s": tangent_time,
+        "autodiff_tangent_s": autodiff_time,
         "scipy_s": scipy_time,
         "ligsim_rate": n_cases / ligsim_time, "scipy_rate": n_scipy / scipy_time,
         "converged": int(eq.converged.sum()), "scipy_success": int(ok.sum()),
@@ -263,8 +269,9 @@ def report(r: dict) -> str:
         f"{r['n_cases']}, median of {r['repeats']}) |",
         f"| of which compiled `solve_batch` | {r['n_cases'] / r['core_s']:,.0f} solves/s "
         f"({r['core_s'] * 1e3:.1f} ms) |",
-        f"| ligsim residual / tangent stiffness, batched | {r['residual_s'] * 1e6:.1f} / "
-        f"{r['tangent_s'] * 1e6:.1f} µs per case |",
+        f"| ligsim residual / residual + closed-form tangent / autodiff tangent, batched | "
+        f"{r['residual_s'] * 1e6:.1f} / {r['tangent_s'] * 1e6:.1f} / "
+        f"{r['autodiff_tangent_s'] * 1e6:.1f} µs per case |",
         f"| SciPy `root` per case | {r['scipy_rate']:,.0f} solves/s ({r['scipy_s']:.2f} s for "
         f"{r['n_scipy']}) |",
         f"| ratio ligsim / SciPy | **{ratio:,.0f}×** (goal ≥ 100×) |",
@@ -281,9 +288,11 @@ def report(r: dict) -> str:
         "chunks of the SciPy loop are interleaved so that the ratio compares like with like. "
         "Largest pose reached: "
         f"{r['max_translation_m'] * 1e3:.1f} mm, {np.degrees(r['max_rotation_rad']):.1f}°. "
-        "Where the time goes: one Newton iteration evaluates the tangent stiffness once "
-        f"({r['tangent_s'] / r['residual_s']:.0f}× the residual's cost: autodiff of the "
-        "energy gradient plus the loads' virtual work) and up to 8 line-search residuals.",
+        "Where the time goes: one Newton iteration evaluates the residual and closed-form "
+        f"tangent stiffness once ({r['tangent_s'] / r['residual_s']:.1f}× the residual's cost; "
+        "body wrenches and coordinate twists, `ligsim.model.statics`), solves the damped "
+        "normal equations, and evaluates one or more line-search residuals. "
+        "`solve_equilibrium` splits batches of 512 or more over the CPU threads.",
         "",
     ])
 

@@ -169,6 +169,19 @@ def test_batched_conditions_equal_one_by_one_solves(ball_model):
         assert one.iterations[0] == batch.iterations[i]
 
 
+def test_large_batches_split_over_threads_keep_condition_order(ball_model, monkeypatch):
+    from ligsim.solvers import equilibrium
+
+    monkeypatch.setattr(equilibrium.os, "cpu_count", lambda: 3)  # 3 shares, last one padded
+    n = 3 * equilibrium._MIN_SHARD + 7
+    drawer = np.linspace(-20.0, 20.0, n)
+    batch = ligsim.solve_equilibrium(ball_model, loads={"drawer": drawer}, **SOLVE)
+    assert batch.q.shape[0] == n and batch.converged.all()
+    for i in (0, equilibrium._MIN_SHARD, n - 1):
+        one = ligsim.solve_equilibrium(ball_model, loads={"drawer": drawer[i]}, **SOLVE)
+        np.testing.assert_allclose(one.q[0], batch.q[i], atol=1e-12)
+
+
 # --------------------------------------------------------------------- failures
 
 

@@ -8,7 +8,9 @@ with respect to model parameters come from the implicit function theorem
 
 from __future__ import annotations
 
+import os
 from collections.abc import Mapping, Sequence
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field, replace
 from functools import partial
 from typing import Any, Literal
@@ -258,6 +260,37 @@ def initial_unknowns(model: Model, x_free: np.ndarray, pairs: tuple) -> np.ndarr
     return np.hstack([x_free, np.broadcast_to(tensions, (x_free.shape[0], len(pairs)))])
 
 
+#: Smallest share of a batch worth a CPU thread of its own.
+_MIN_SHARD = 256
+
+
+def _solve_sharded(structure: Structure, options: SolverOptions, params: Mapping[str, Array],
+                   *conditions: np.ndarray) -> dict[str, np.ndarray]:
+    """:func:`solve_batch` over equal shares of the conditions, one per CPU thread.
+
+    XLA releases the GIL while it runs, so large batches use every core; every share has
+    the same shape (the last is padded by repeating a condition), so one compile serves all.
+    """
+    n = conditions[0].shape[0]
+    workers = min(os.cpu_count() or 1, n // _MIN_SHARD)
+    if workers < 2:
+        out = solve_batch(structure, options, params, *conditions)
+        return {k: np.asarray(v) for k, v in out.items()}
+    size = -(-n // workers)
+    padded = [np.concatenate([c, np.repeat(c[-1:], workers * size - n, axis=0)])
+              for c in conditions]
+
+    def share(i: int) -> dict[str, np.ndarray]:
+        part = [c[i * size:(i + 1) * size] for c in padded]
+        return {k: np.asarray(v) for k, v in solve_batch(structure, options, params,
+                                                         *part).items()}
+
+    with ThreadPoolExecutor(workers) as pool:
+        parts = list(pool.map(share, range(workers)))
+    return {k: parts[0][k] if k == "slack" else np.concatenate([p[k] for p in parts])[:n]
+            for k in parts[0]}
+
+
 def solve_equilibrium(
     model: Model,
     *,
@@ -311,9 +344,9 @@ def solve_equilibrium(
                             pairs)
     q_base, load_values, x0 = condition_arrays(model, prescribed, loads, q0)
     x0 = initial_unknowns(model, x0, pairs)
-    out = solve_batch(model.structure, options, _jnp_params(model.params), q_base,
-                      load_values, x0)
-    result = Equilibrium.from_arrays(model, {k: np.asarray(v) for k, v in out.items()})
+    out = _solve_sharded(model.structure, options, _jnp_params(model.params), q_base,
+                         load_values, x0)
+    result = Equilibrium.from_arrays(model, out)
     if on_fail == "raise" and not result.converged.all():
         raise ConvergenceError(result.failure_message(), result)
     return result
