@@ -6,11 +6,16 @@ this script documents how the committed YAML was derived. Run from the repositor
 
     python scripts/build_knee_tka_model.py [--data-dir ../shared/data] [--out-dir DIR]
 
-Frames (mm, right knee, OpenSim axes: x anterior, y superior, z lateral). The femur and
-tibia frames are lenhart2015's ``femur_distal_r`` and ``tibia_proximal_r`` (they coincide at
-the reference pose, all knee coordinates 0), so the ligament attachments of
-``seed001_bundle_defaults.csv`` (set A) are used as published. The patella frame is
-``patella_r``, placed at (53, 5, 4) mm in the femur frame at the reference pose.
+Frames (mm, right knee, OpenSim axes: x anterior, y superior, z lateral). The tibia frame
+is lenhart2015's ``tibia_proximal_r``; the femur body frame is the femoral component's
+(the implant's), which coincides with the tibia frame at the reference pose (all knee
+coordinates 0: full extension, component seated). Lenhart's ``femur_distal_r`` is placed
+in it by :func:`femur_alignment` (a rotation about the long axis, ASSUMPTION, and the
+translation that balances the flexion and extension gaps), so the ligament attachments
+of ``seed001_bundle_defaults.csv`` set A keep their published coordinates in lenhart's
+frames; the MPFL and LPFL femoral ends are set B's (AMMR), moved into lenhart's femur frame
+by :func:`ammr_to_lenhart`. The patella frame is ``patella_r``, placed at (53, 5, 4) mm
+in the femur frame at the reference pose.
 
 The virtual knee simulator (seed 001 Fig. 1) as a joint tree, quasi-static:
 
@@ -23,7 +28,10 @@ The virtual knee simulator (seed 001 Fig. 1) as a joint tree, quasi-static:
   (free); the model's ``knee`` measure reports the Grood-Suntay channels.
 * ``insert_fixation``: tibia -> insert (baseplate + polyethylene), one locked rotation
   ``implant_rotation`` about the tibial long axis (external positive): the implant
-  malrotation of seed 001 is its value, a parameter, no new geometry.
+  malrotation of seed 001 is its value, a parameter, no new geometry. The pivot is the
+  tibial mechanical axis (the tibial y axis through the tibial origin and the ankle
+  centre): the surgeon turns the baseplate on the resected plateau about the tibia's
+  axis (seed 001 2.3 "internal-external rotation of the tibial base plate").
 * ``patellofemoral``: femur -> patella, six free coordinates.
 * The ankle assembly (5 DOF, no AP translation) closes a loop; the tree replaces it by what
   it exerts: the 90 N vertical ankle load (``loads.ankle_load``, the PID's set point) at
@@ -52,6 +60,7 @@ import csv
 import math
 from pathlib import Path
 
+import numpy as np
 import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -80,7 +89,23 @@ BUNDLES = {  # model element -> (csv bundle, ligament group)
     "PL_medial": ("PL_medial", "PL"), "PL_central": ("PL_central", "PL"),
     "PL_lateral": ("PL_lateral", "PL"),
 }
-FRAME_BODY = {"femur_distal_r": "femur", "tibia_proximal_r": "tibia", "patella_r": "patella"}
+FRAME_BODY = {"femur_distal_r": "femur", "tibia_proximal_r": "tibia", "patella_r": "patella",
+              "Femur": "femur"}
+#: Ligaments whose femoral attachment is AMMR's (set B): lenhart's MPFL/LPFL femoral
+#: centroids lie 13-23 mm anterior of the collateral femoral attachments, so on this
+#: trochlea they stretch 18-30 % from 35 to 110 deg (kN forces at k 6000/3000 N); AMMR's
+#: (a TKA knee simulator whose MPFL/LPFL k and eps_r seed 001 Table 3 equals) sit beside
+#: the collateral attachments, at the epicondyles.
+AMMR_FEMORAL = ("MPFL", "LPFL")
+AMMR_FLIP = np.array([-1.0, 1.0, -1.0])   # AMMR x posterior, z medial -> x anterior, z lateral
+#: ASSUMPTION: rotation (deg, about the long axis y) of lenhart's femur frame in the implant
+#: frame; -4 deg turns the bone 4 deg externally relative to the component. Picked from a
+#: scan of -6..+6 deg (gap-balanced translation at each, strains estimated on the squat
+#: kinematics): at -4 deg both collaterals stay taut from 35 to 110 deg and the MPFL below
+#: 7 % strain; at -3 deg the LCL strain decreases mildly with flexion (as seed 001 4
+#: reports) but the MPFL's larger medial pull stalls the squat near 89 deg.
+FEMUR_ROTATION_DEG = -4.0
+GAP_FLEXION_DEG = 90.0   # flexion gap = extension gap at 90 deg (TKA balancing practice)
 
 # ---- implant geometry (mm, femur / insert frames) ----
 CONDYLE_Z = 23.75            # half of 47.5 mm (CAMS Mplus condyle spacing)
@@ -89,7 +114,8 @@ TANGENT_DEG = 20.0           # ASSUMPTION: distal arc to 20 deg of flexion
 POSTERIOR_CENTRE = (-4.0, -1.0)      # ASSUMPTION: near the flexion axis (x, y)
 R_DISH = 37.2                # CAMS Mplus dish sagittal/coronal radius
 LIP_MM = 11.0                # CAMS Mplus anterior lip 10-12 mm above the dish bottom
-INSERT_CENTRE_X = 6.0        # dish low point 6 mm posterior of the inlay centre (Mplus)
+#: Pivot (x, mm, tibia frame) of the baseplate rotation: the tibial mechanical axis.
+IMPLANT_PIVOT_X = 0.0
 POST = {"radius": 4.0, "x": -6.0, "heights": (5.0, 11.0)}   # ASSUMPTION (insert frame)
 CAM = {"centre": (-7.0, 15.0), "radius": 6.0, "half_length": 9.0}   # ASSUMPTION (femur)
 GROOVE_FLOOR, GROOVE_CORONAL, DOME = 37.7, 30.0, 20.0  # GC6 trochlea; ASSUMPTIONS
@@ -110,35 +136,124 @@ HAMSTRINGS = {"hamstring_medial": ((-30.0, 300.0, -20.0), (-25.0, -35.0, -25.0))
               "hamstring_lateral": ((-30.0, 300.0, 20.0), (-20.0, -45.0, 40.0))}  # ASSUMPTION
 
 
-def read_bundles(data: Path) -> dict[str, dict[str, str]]:
-    """Set-A rows of seed001_bundle_defaults.csv by bundle name."""
+def read_bundles(data: Path, source_set: str = "A:") -> dict[str, dict[str, str]]:
+    """Rows of seed001_bundle_defaults.csv of one source set ("A:" lenhart, "B:" AMMR)."""
     with open(data / "seed001_bundle_defaults.csv", newline="") as fh:
-        rows = [r for r in csv.DictReader(fh) if r["source_set"].startswith("A:")]
+        rows = [r for r in csv.DictReader(fh) if r["source_set"].startswith(source_set)]
     return {r["seed001_bundle"]: r for r in rows}
 
 
-def _point(row: dict, end: str) -> dict:
-    frame = row[f"{end}_frame"]
-    pos = [float(row[f"{end}_{a}_mm"]) for a in "xyz"]
-    body = FRAME_BODY[frame]
-    if body == "tibia":
-        return {"body": "tibia", "position": pos}
-    return {"body": body, "position": pos}
+def _xyz(row: dict, end: str) -> np.ndarray:
+    return np.array([float(row[f"{end}_{a}_mm"]) for a in "xyz"])
+
+
+def ammr_to_lenhart(data: Path) -> np.ndarray:
+    """Translation (mm) taking AMMR femur points (axes flipped to lenhart's) onto lenhart's.
+
+    AMMR's femur frame is x posterior, z medial; lenhart's x anterior, z lateral, so x and z
+    flip. The translation is the one that makes the centroids of the three collateral
+    femoral attachments (MCL anterior, MCL posterior, LCL) of the two sets coincide (least
+    squares; the two knees differ, residuals up to about 10 mm).
+    """
+    a, b = read_bundles(data, "A:"), read_bundles(data, "B:")
+    names = ("MCL_anterior", "MCL_posterior", "LCL")
+    pa = np.array([_xyz(a[n], "origin") for n in names])
+    pb = np.array([AMMR_FLIP * _xyz(b[n], "origin") for n in names])
+    return pa.mean(axis=0) - pb.mean(axis=0)
+
+
+def _rot_y(deg: float) -> np.ndarray:
+    c, s = math.cos(math.radians(deg)), math.sin(math.radians(deg))
+    return np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]])
+
+
+def _femur_in_tibia(p: np.ndarray, flexion_deg: float) -> np.ndarray:
+    """A femur point (implant frame, mm) in the tibia frame, femoral component seated.
+
+    Extension (0 deg): the reference pose (frames coincide). Deep flexion: the posterior
+    arc's centre sits above the dish bottom at R_DISH - R_POSTERIOR, the femur rotated by
+    the flexion about the ML axis (the seated J-curve, no IE/VV/ML motion).
+    """
+    if flexion_deg == 0.0:
+        return p
+    cx1, cy1 = distal_centre()
+    dish_y = cy1 + (R_DISH - R_DISTAL)
+    c_tibia = np.array([cx1, dish_y - (R_DISH - R_POSTERIOR), 0.0])
+    c_femur = np.array([*POSTERIOR_CENTRE, 0.0])
+    f = math.radians(flexion_deg)
+    rz = np.array([[math.cos(f), -math.sin(f), 0.0], [math.sin(f), math.cos(f), 0.0],
+                   [0.0, 0.0, 1.0]])
+    return c_tibia + rz @ (p - c_femur)
+
+
+def femur_alignment(data: Path) -> tuple[np.ndarray, np.ndarray]:
+    """Rotation and translation placing lenhart's femur frame in the implant frame.
+
+    ``p_implant = R @ p_lenhart + d``. R: FEMUR_ROTATION_DEG about the long axis
+    (ASSUMPTION). d (sagittal, mm): the femoral component placed so that the flexion gap
+    equals the extension gap on both sides - the mean MCL length and the LCL length at
+    GAP_FLEXION_DEG equal those at full extension (the goal of ligament balancing in TKA).
+    """
+    rows = read_bundles(data, "A:")
+    rot = _rot_y(FEMUR_ROTATION_DEG)
+    groups = {"MCL": ("MCL_anterior", "MCL_posterior"), "LCL": ("LCL",)}
+
+    def gaps(d2: np.ndarray) -> np.ndarray:
+        d = np.array([d2[0], d2[1], 0.0])
+        out = []
+        for bundles in groups.values():
+            diff = 0.0
+            for b in bundles:
+                f, t = rot @ _xyz(rows[b], "origin") + d, _xyz(rows[b], "insertion")
+                diff += (np.linalg.norm(_femur_in_tibia(f, GAP_FLEXION_DEG) - t)
+                         - np.linalg.norm(f - t)) / len(bundles)
+            out.append(diff)
+        return np.array(out)
+
+    d2 = np.zeros(2)
+    for _ in range(30):   # Newton with a finite-difference Jacobian (smooth, 2 x 2)
+        g = gaps(d2)
+        jac = np.column_stack([(gaps(d2 + h) - g) / 1e-6 for h in np.eye(2) * 1e-6])
+        d2 = d2 - np.linalg.solve(jac, g)
+        if np.max(np.abs(g)) < 1e-10:
+            break
+    return rot, np.array([d2[0], d2[1], 0.0])
+
+
+def _point(row: dict, end: str, align: tuple, ammr_shift: np.ndarray | None = None) -> dict:
+    """One attachment in model frames: femur points through the implant alignment."""
+    body = FRAME_BODY[row[f"{end}_frame"]]
+    pos = _xyz(row, end)
+    if ammr_shift is not None:   # an AMMR (set B) femur point, into lenhart's frame first
+        pos = AMMR_FLIP * pos + ammr_shift
+    if body == "femur":
+        rot, d = align
+        pos = rot @ pos + d
+    return {"body": body, "position": [round(float(v), 4) for v in pos]}
 
 
 def ligaments(data: Path, variant: str) -> dict:
-    """The eight Blankevoort bundles of seed 001 with Table 3 k and eps_r."""
-    rows, v = read_bundles(data), VARIANTS[variant]
+    """The eight Blankevoort bundles of seed 001 with Table 3 k and eps_r.
+
+    Attachments: lenhart2015 (set A) except the femoral ends of MPFL and LPFL, which are
+    AMMR's (set B, moved into lenhart's frame by :func:`ammr_to_lenhart`); femur points
+    through :func:`femur_alignment`. Reference strains at the reference pose (all
+    coordinates 0: full extension, component seated), as seed 001 defines L_r.
+    """
+    rows, rows_b, v = read_bundles(data, "A:"), read_bundles(data, "B:"), VARIANTS[variant]
+    align, shift = femur_alignment(data), ammr_to_lenhart(data)
     count = {g: sum(1 for _, gg in BUNDLES.values() if gg == g) for g in REF_STRAIN}
     out = {}
     for name, (csv_name, group) in BUNDLES.items():
         row = rows[csv_name]
+        origin = (_point(rows_b[csv_name], "origin", align, shift) if group in AMMR_FEMORAL
+                  else _point(row, "origin", align))
         eps_r = REF_STRAIN[group]
         if variant == "lax" and group == "LCL":
             eps_r = LAX_LCL_REF_STRAIN
         out[name] = {
             "kind": "ligament",
-            "path": [_point(row, "origin"), _point(row, "insertion")],
+            "path": [origin, _point(row, "insertion", align)],
             "law": {"type": "Blankevoort1991", "stiffness": v["k"][group] / count[group],
                     "eps_l": 0.03},
             "reference_strain": eps_r,
@@ -192,8 +307,8 @@ def joints() -> dict:
             "knee_valgus": _coord(r, [-1, 0, 0]), "knee_external": _coord(r, [0, -1, 0])}},
         "insert_fixation": {
             "parent": "tibia", "child": "insert",
-            "parent_frame": {"origin": [INSERT_CENTRE_X, 0.0, 0.0]},
-            "child_frame": {"origin": [INSERT_CENTRE_X, 0.0, 0.0]},
+            "parent_frame": {"origin": [IMPLANT_PIVOT_X, 0.0, 0.0]},
+            "child_frame": {"origin": [IMPLANT_PIVOT_X, 0.0, 0.0]},
             "coordinates": {"implant_rotation": _coord(r, [0, -1, 0], "locked")}},
         "patellofemoral": {
             "parent": "femur", "child": "patella",
@@ -272,9 +387,11 @@ def contacts() -> dict:
     return out
 
 
-def metadata(variant: str) -> dict:
+def metadata(data: Path, variant: str) -> dict:
     """Sources and assumptions of every number."""
     v = VARIANTS[variant]
+    _, d = femur_alignment(data)
+    shift = ammr_to_lenhart(data)
     return {
         "seed": "001: Sensitivity of post-TKA kinematic predictions to US strain errors",
         "variant": f"{variant}: after seed 001 specimen {v['specimen']} (generic geometry)",
@@ -284,6 +401,15 @@ def metadata(variant: str) -> dict:
             "ligament attachments": f"{BUNDLES_CSV}: clnsmith/opensim-jam models/lenhart2015/"
                                     "lenhart2015.osim (commit fb77705); centroids by the data "
                                     "curator",
+            "MPFL and LPFL femoral attachments": "shared/data/seed001_bundle_defaults.csv set B "
+                                                 "(AnyBody/ammr KneeSimulator, HEAD ef387217; "
+                                                 "centroids of s/m/iMPFL, s/m/iLPFL), x and z "
+                                                 "flipped, translated by "
+                                                 f"{[round(float(x), 3) for x in shift]} mm "
+                                                 "into lenhart's femur frame (DERIVED: matches "
+                                                 "the centroids of the collateral femoral "
+                                                 "attachments of sets A and B); patellar ends "
+                                                 "set A",
             "ligament k and eps_r": f"{SEED} Table 3, specimen {v['specimen']} (MCL, PL: the "
                                     "whole ligament's k shared equally by its bundles)",
             "eps_l": f"{SEED} eq. 1 (0.03)",
@@ -305,6 +431,19 @@ def metadata(variant: str) -> dict:
             "passive quadriceps alpha, beta": f"{SEED} Table 2 (beta's unit unstated)",
         },
         "assumptions": {
+            "femur alignment": (
+                f"lenhart femur frame in the implant frame: rotation {FEMUR_ROTATION_DEG} deg "
+                f"about y (ASSUMPTION, scan of -6..+6 deg), translation "
+                f"{[round(float(x), 3) for x in d]} mm (DERIVED: mean MCL and LCL lengths at "
+                f"{GAP_FLEXION_DEG:.0f} deg of seated flexion equal those at full extension - "
+                "balanced flexion and extension gaps); femur ligament points = R p + d"),
+            "MPFL/LPFL femoral ends": "AMMR's instead of lenhart's: lenhart's centroids lie "
+                                      "13-23 mm anterior of the collateral femoral attachments "
+                                      "and stretch 18-30 % "
+                                      "over the squat on this trochlea (kN at k 6000/3000 N)",
+            "implant rotation pivot": f"tibial mechanical axis (x = {IMPLANT_PIVOT_X} mm, the "
+                                      "tibial y axis through the tibial origin and the ankle "
+                                      "centre); the seed does not state its pivot",
             "tangency of the J-curve": f"{TANGENT_DEG} deg; posterior arc centre "
                                        f"{list(POSTERIOR_CENTRE)} mm (near the flexion axis)",
             "post": f"spheres R {POST['radius']} mm at x {POST['x']} mm, "
@@ -371,7 +510,7 @@ def build(data: Path, variant: str) -> dict:
             "ankle_ap": {"type": "distance", "start": "rig_axis", "end": "ankle_centre",
                          "along": {"body": "ground", "direction": [1, 0, 0]}},
         },
-        "metadata": metadata(variant),
+        "metadata": metadata(data, variant),
     }
 
 

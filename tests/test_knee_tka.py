@@ -75,6 +75,37 @@ def test_squat_is_an_equilibrium_of_the_rig(models, nominal):
     assert np.all(table.quad_N > 0)
 
 
+def test_collaterals_taut_and_patellar_retinaculum_bounded(nominal):
+    # Balanced knee (seed 001 specimen 1): MCL and LCL carry load all squat long; with the
+    # Table 3 k (N per unit strain) a physiological strain (< 12 %) means tens of N. The
+    # MPFL/LPFL (k 6000/3000 N) stay below 12 % strain, i.e. well under 1 kN.
+    for lig in ("MCL", "LCL"):
+        f, eps = nominal.ligament_force(lig), nominal.ligament_strain(lig)
+        assert np.all(f > 0.0), lig
+        assert np.all(eps < 0.12), lig
+    for lig in ("MPFL", "LPFL"):
+        assert np.all(nominal.ligament_strain(lig) < 0.12), lig
+        assert np.all(nominal.ligament_force(lig) < 6000.0 * (0.12 - 0.03)), lig
+
+
+def test_quadriceps_cable_factor_is_the_force_on_the_patella(models, nominal):
+    # The cable medial -> clamp -> central -> clamp -> lateral carries T in each of its four
+    # segments, so the pull on the patella is |u1 + 2 u2 + u3| T, close to QUAD_BUNDLES * T
+    # for nearly parallel bundles.
+    m = models["balanced"]
+    s, p = m.structure, _params(m)
+    path = m.spec.elements["quadriceps"].path   # positions in the file's mm
+    tension = nominal.out["actuator_forces"][:, 0]
+    for q in nominal.out["q"]:
+        rot, org = (np.asarray(a) for a in body_poses(s, p, jnp.asarray(q)))
+        pts = [org[s.body_names.index(pt.body)] + rot[s.body_names.index(pt.body)]
+               @ (np.asarray(pt.position) * 1e-3) for pt in path]
+        segs = [(pts[j + 1] - pts[j]) / np.linalg.norm(pts[j + 1] - pts[j]) for j in range(4)]
+        pull = segs[0] - segs[1] + segs[2] - segs[3]   # each segment's pull on its patella end
+        assert np.linalg.norm(pull) == pytest.approx(K.QUAD_BUNDLES, rel=0.03)
+    assert np.all(tension > 0)
+
+
 def test_post_cam_engages_between_60_and_90_deg(nominal):
     force = nominal.out["contact"][:, K.CONTACTS.index("post_cam")]
     assert np.all(force[FLEX <= 65] == 0.0)

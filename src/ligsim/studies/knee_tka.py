@@ -74,7 +74,8 @@ PAPER_US_K = {"balanced": {"MCL": (360.0, 440.0), "LCL": (280.0, 1250.0)},
 START_DEG = 35.0
 QUAD_BUNDLES = 4.0   # the cable over the clamp: T + 2T + T
 ANKLE_AP_STIFFNESS = 1.0e7   # N/m, bushings.ankle_ap (1e4 N/mm)
-_OPTIONS_NEWTON = NewtonOptions(max_iter=80)
+#: Near-singular frames (slack LCL, patellar spin) converge slowly once damping grows.
+_OPTIONS_NEWTON = NewtonOptions(max_iter=200)
 
 
 @dataclass(frozen=True)
@@ -202,8 +203,19 @@ class Squat:
         return QUAD_BUNDLES * self.out["actuator_forces"][:, 0]
 
 
-def _initial_guess(model: Model, flexion: NDArray[np.float64]) -> NDArray[np.float64]:
-    """Crude unknowns per frame: hip angle from the rig geometry, patella at 0.6 x flexion."""
+#: Patellar flexion of the initial guess: PATELLA_FLEXION_RATIO x knee flexion - offset
+#: (rad), a rough fit to solved squats (14 deg at 35, 55-64 deg at 110 deg of flexion).
+PATELLA_FLEXION_RATIO, PATELLA_FLEXION_OFFSET = 0.55, np.radians(5.0)
+
+
+def _initial_guess(model: Model, flexion: NDArray[np.float64], *, patella_scale: float = 1.0,
+                   tension: float = 100.0) -> NDArray[np.float64]:
+    """Crude unknowns per frame: hip angle from the rig geometry, patella on the groove.
+
+    The patella origin is turned about the trochlear groove's axis (the patellofemoral
+    contact's torus centre) by its guessed flexion (times ``patella_scale``), so the button
+    starts on the groove; ``tension`` (N) is the quadriceps cable's guess.
+    """
     s = model.structure
     marks = dict(zip(s.landmark_names, model.params["landmark_position"], strict=True))
     thigh, shank = -marks["hip_centre"][1], marks["ankle_centre"][1]
@@ -214,9 +226,32 @@ def _initial_guess(model: Model, flexion: NDArray[np.float64]) -> NDArray[np.flo
         q[i, names.index("hip_flexion")] = brentq(
             lambda psi, phi=phi: thigh * np.sin(psi) - shank * np.sin(phi - psi), -1.0, 2.5)
     q[:, names.index("knee_flexion")] = flexion
-    q[:, names.index("pf_flexion")] = 0.6 * flexion
+    theta = patella_scale * np.maximum(PATELLA_FLEXION_RATIO * flexion
+                                       - PATELLA_FLEXION_OFFSET, 0.0)
+    q[:, names.index("pf_flexion")] = theta
+    groove = model.params.get("contact.patellofemoral.b.center")
+    if groove is not None:
+        rel = (np.asarray(model.params["joint_parent_p"][s.joint_names.index("patellofemoral")])
+               - np.asarray(groove))[:2]
+        c, sn = np.cos(theta), np.sin(theta)   # the patella moves distally: about -z
+        q[:, names.index("pf_ap")] = c * rel[0] + sn * rel[1] - rel[0]
+        q[:, names.index("pf_si")] = -sn * rel[0] + c * rel[1] - rel[1]
     x = q[:, list(s.free)]
-    return np.hstack([x, np.full((flexion.size, 1), 100.0)])
+    return np.hstack([x, np.full((flexion.size, 1), tension)])
+
+
+def _first_frame(solve, model: Model, flexion: NDArray[np.float64]) -> NDArray[np.float64] | None:
+    """The first frame solved from several initial guesses at once (one per batch lane).
+
+    Lanes vary the quadriceps tension guess (50-400 N) and the patellar flexion guess
+    (x 0.8-1.2); returns the first converged solution, or None.
+    """
+    n = flexion.size
+    guesses = np.vstack([
+        _initial_guess(model, flexion[:1], patella_scale=(1.0, 0.8, 1.2)[(j // 4) % 3],
+                       tension=50.0 * 2 ** (j % 4)) for j in range(n)])
+    _, _, sol, ok = solve(np.full(n, flexion[0]), guesses)
+    return sol[int(np.flatnonzero(ok)[0])] if ok.any() else None
 
 
 def squat(
@@ -262,10 +297,11 @@ def squat(
 
     if x0 is None:
         _, _, sol, ok = solve(flexion, _initial_guess(model, flexion))
-        if not ok[0]:
+        first = sol[0] if ok[0] else _first_frame(solve, model, flexion)
+        if first is None:
             raise ConvergenceError(f"knee-tka squat: the first frame did not converge "
                                    f"(variant {variant!r})")
-        x, ok = np.tile(sol[0], (flexion.size, 1)), np.zeros(flexion.size, bool)
+        x, ok = np.tile(first, (flexion.size, 1)), np.zeros(flexion.size, bool)
         ok[0] = True
     else:
         x = np.array(x0, float)

@@ -88,12 +88,12 @@ joints:
     child: insert
     parent_frame:
       origin:
-      - 6.0
+      - 0.0
       - 0.0
       - 0.0
     child_frame:
       origin:
-      - 6.0
+      - 0.0
       - 0.0
       - 0.0
     coordinates:
@@ -192,9 +192,9 @@ elements:
     path:
     - body: femur
       position:
-      - 4.5
-      - 11.7
-      - -40.6
+      - 4.8527
+      - 4.9797
+      - -40.1872
     - body: tibia
       position:
       - 15.2
@@ -210,9 +210,9 @@ elements:
     path:
     - body: femur
       position:
-      - -0.2
-      - 12.7
-      - -39.5
+      - 0.0874
+      - 5.9797
+      - -39.4177
     - body: tibia
       position:
       - 5.0
@@ -228,9 +228,9 @@ elements:
     path:
     - body: femur
       position:
-      - -1.2
-      - 4.7
-      - 36.0
+      - -6.1768
+      - -2.0203
+      - 35.8286
     - body: tibia
       position:
       - -12.9
@@ -246,9 +246,9 @@ elements:
     path:
     - body: femur
       position:
-      - 14.9
-      - 10.4
-      - -38.7
+      - 10.2493
+      - 4.013
+      - -42.8172
     - body: patella
       position:
       - 1.2
@@ -264,9 +264,9 @@ elements:
     path:
     - body: femur
       position:
-      - 21.3
-      - 6.0
-      - 35.0
+      - -7.6585
+      - 5.013
+      - 45.5489
     - body: patella
       position:
       - -1.2
@@ -654,6 +654,10 @@ metadata:
   sources:
     ligament attachments: 'shared/data/seed001_bundle_defaults.csv (set A: lenhart2015): clnsmith/opensim-jam
       models/lenhart2015/lenhart2015.osim (commit fb77705); centroids by the data curator'
+    MPFL and LPFL femoral attachments: 'shared/data/seed001_bundle_defaults.csv set B (AnyBody/ammr KneeSimulator,
+      HEAD ef387217; centroids of s/m/iMPFL, s/m/iLPFL), x and z flipped, translated by [9.4, 9.833, 0.2]
+      mm into lenhart''s femur frame (DERIVED: matches the centroids of the collateral femoral attachments
+      of sets A and B); patellar ends set A'
     ligament k and eps_r: 'seed 001 (post-TKA ADAMS knee, US-strain sensitivity), shared/data/seed001_parameters.csv
       Table 3, specimen 1 (MCL, PL: the whole ligament''s k shared equally by its bundles)'
     eps_l: seed 001 (post-TKA ADAMS knee, US-strain sensitivity), shared/data/seed001_parameters.csv eq.
@@ -675,6 +679,15 @@ metadata:
     passive quadriceps alpha, beta: seed 001 (post-TKA ADAMS knee, US-strain sensitivity), shared/data/seed001_parameters.csv
       Table 2 (beta's unit unstated)
   assumptions:
+    femur alignment: 'lenhart femur frame in the implant frame: rotation -4.0 deg about y (ASSUMPTION,
+      scan of -6..+6 deg), translation [-2.468, -6.72, 0.0] mm (DERIVED: mean MCL and LCL lengths at 90
+      deg of seated flexion equal those at full extension - balanced flexion and extension gaps); femur
+      ligament points = R p + d'
+    MPFL/LPFL femoral ends: 'AMMR''s instead of lenhart''s: lenhart''s centroids lie 13-23 mm anterior
+      of the collateral femoral attachments and stretch 18-30 % over the squat on this trochlea (kN at
+      k 6000/3000 N)'
+    implant rotation pivot: tibial mechanical axis (x = 0.0 mm, the tibial y axis through the tibial origin
+      and the ankle centre); the seed does not state its pivot
     tangency of the J-curve: 20.0 deg; posterior arc centre [-4.0, -1.0] mm (near the flexion axis)
     post: spheres R 4.0 mm at x -6.0 mm, [5.0, 11.0] mm above the dish bottom
     cam: cylinder R 6.0 mm, half length 9.0 mm at [-7.0, 15.0] mm (femur), placed to engage in 60-90 deg
