@@ -42,7 +42,8 @@ def ramp_schedule(increments: int = 10, preload: int = 2) -> list[tuple[str, lis
 
 def scipy_protocol(model, stages) -> tuple[float, int, np.ndarray]:
     """Every condition alone: scipy.optimize.root (hybr, finite-difference Jacobian) on each
-    increment, warm-started. Limits are not bisected (none is reached in the four stages)."""
+    increment, warm-started. Limits are not bisected: every ramp runs to its full load, which
+    is at most the work ligsim does (its limited ramps stop early and bisect)."""
     s = model.structure
     free = list(s.free)
     load_index = {n: i for i, n in enumerate(s.load_names)}
@@ -99,9 +100,12 @@ def main() -> int:
     frames = sum(int(ds.sizes["frame"]) for ds in results.values())
     sp_time, sp_nfev, _ = scipy_protocol(model, stages)
     data = a.load_data()
-    t = time.perf_counter()
-    ident = a.identify(model, data)
-    ident_wall = time.perf_counter() - t
+    walls = []
+    for _ in range(2):  # the first run includes compiling the identification's evaluator
+        t = time.perf_counter()
+        ident = a.identify(model, data)
+        walls.append(time.perf_counter() - t)
+    ident_first, ident_wall = walls
     # one objective evaluation by scipy root + FD gradient, for the projected baseline
     n_par = len(ident.names)
     per_cond = sp_time / (len(stages) * 3 * 4)
@@ -113,8 +117,10 @@ def main() -> int:
         (f"scipy.optimize.root per condition, FD Jacobian ({sp_nfev} residual evaluations)",
          f"{sp_time:.2f}", f"{sp_time / min(runs):.1f}x"),
         (f"ligsim identification: SLSQP, {n_par} parameters, {ident.iterations} iterations, "
-         f"{ident.evaluations} model evaluations (each: value + implicit Jacobian, 12 tests)",
-         f"{ident_wall:.1f}", ""),
+         f"{ident.evaluations} model evaluations (each: value + implicit Jacobian, 12 tests), "
+         "compiled", f"{ident_wall:.1f}", ""),
+        ("ligsim identification, first in the process (incl. compile or cache load)",
+         f"{ident_first:.1f}", ""),
         ("scipy root + FD gradient identification, projected (same evaluations x "
          f"({n_par}+1) x 12 conditions x {per_cond * 1e3:.1f} ms)", f"{projected:.0f}",
          f"{projected / ident_wall:.1f}x"),
@@ -123,11 +129,12 @@ def main() -> int:
             f"`python benchmarks/bench_ankle_ser.py` - model `ankle-ser` ("
             f"{len(model.coordinate_names)} coordinates, {len(model.structure.free)} free; "
             f"{len(model.element_names)} ligaments). Machine: {platform.machine()}, "
-            f"{os.cpu_count()} CPUs, JAX on CPU, float64. Stages zero the removed "
-            "ligaments' stiffness, so one compiled solver serves all 48 conditions. The "
-            "scipy baseline ramps the same increments "
-            "without limit bisection (no limit is reached in these four stages). Data for "
-            "the identification are the SYNTHETIC virtual-cadaver set.", "",
+            f"{os.cpu_count()} CPUs, JAX on CPU, float64. Stages are a condition axis of "
+            "zeroed ligament stiffnesses (per-condition parameters), so all 48 conditions "
+            "solve as one batch of one compiled solver; limited ramps end by a warm-started "
+            "Anderson-Björck search. The scipy baseline ramps the same increments to the full "
+            "loads without limit search. Data for the identification are the SYNTHETIC "
+            "virtual-cadaver set.", "",
             "| what | wall time (s) | ratio vs ligsim |", "|---|---|---|"]
     text += [f"| {w} | {t_} | {r} |" for w, t_, r in rows]
     text += ["", f"Identification: success {ident.success}, normalised RMSE "

@@ -276,12 +276,17 @@ def run_protocol(
         run._apply(step, target_p, target_l)
         begin = _State(state.prescribed.copy(), state.loads.copy(), state.x.copy(), state.active)
         active = np.ones(len(labels), bool)
+        previous_x = None
         for k in range(1, step.increments + 1):
             f_prev, f = (k - 1) / step.increments, k / step.increments
             frac = np.full(len(labels), f)
             presc = begin.prescribed + f * (target_p - begin.prescribed)
             loads = begin.loads + f * (target_l - begin.loads)
-            out = run.solve(presc, loads, state.x)
+            # Secant predictor along the ramp (equal increments): start from the straight-line
+            # continuation of the last two solutions, not from the last one.
+            guess = state.x if previous_x is None else 2.0 * state.x - previous_x
+            previous_x = state.x
+            out = run.solve(presc, loads, guess)
             if step.limit:
                 reached = np.abs(run.channel(out, step.limit.channel)) > run.limit_si(step.limit)
                 over = active & reached
