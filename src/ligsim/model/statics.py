@@ -53,7 +53,6 @@ def _static(structure: Structure) -> dict[str, np.ndarray]:
             for c in [c for c in coords if structure.coordinate_types[c] == kind]:
                 rank[c], counter = counter, counter + 1
     moves = _moves(structure).astype(float)  # (nb, nc)
-    both = moves[:, :, None] * moves[:, None, :]
     before = (rank[:, None] < rank[None, :]).astype(float)
     starts, ends, _ = _segments(structure)
     span = np.zeros((len(starts), len(structure.point_bodies)))  # d_s = p_end - p_start
@@ -70,9 +69,7 @@ def _static(structure: Structure) -> dict[str, np.ndarray]:
     return {
         "is_rotation": np.asarray([t == "rotation" for t in structure.coordinate_types]),
         "moves": moves,
-        "both": both,
-        "hessian_weight": both * (before + 0.5 * np.eye(nc)),  # symmetrised below
-        "turns": both * before,  # [b, a, c]: a before c, both move body b
+        "before": before,  # [a, c]: a is before c along the chain
         "point_order": order,
         "point_groups": groups,
         "span": span[:, order],
@@ -259,7 +256,7 @@ def _line_stiffness(structure: Structure, line: tuple, omega: Array, v: Array) -
     pts, u, seg, owner, forces, rates = line
     st = _static(structure)
     on = st["point_moves"]
-    velocity = (jnp.cross(pts[:, None, :], omega[None, :, :]) * -1.0 + v[None]) * on[..., None]
+    velocity = (jnp.cross(omega[None, :, :], pts[:, None, :]) + v[None]) * on[..., None]
     nc = omega.shape[0]
     g_mat = jnp.swapaxes((st["span"] @ velocity.reshape(len(on), -1)).reshape(-1, nc, 3), 1, 2)
     grad = g_mat[:, 0] * u[:, 0:1] + g_mat[:, 1] * u[:, 1:2] + g_mat[:, 2] * u[:, 2:3]
@@ -270,41 +267,57 @@ def _line_stiffness(structure: Structure, line: tuple, omega: Array, v: Array) -
     return -(vectors.T * weights) @ vectors
 
 
-def _point_term(omega: Array, v: Array, force: Array, virial: Array) -> Array:
-    """``X_b[a, c] = ω_a^T S_b ω_c - (ω_a·ω_c) tr S_b + ω_a·(v_c × F_b)``, (nb, nc, nc)."""
-    trace = jnp.trace(virial, axis1=1, axis2=2)[:, None, None]
-    rhs = (jnp.einsum("bij,cj->bic", virial, omega)
-           + jnp.swapaxes(jnp.cross(v[None, :, :], force[:, None, :]), 1, 2))
-    return jnp.einsum("ai,bic->bac", omega, rhs) - trace * (omega @ omega.T)
+def _sum_over_bodies(structure: Structure, omega: Array, arms: Array) -> Array:
+    """``Σ_b (m_b ∘ Ω) (A_b ∘ m_b)``, (nc, nc), all bodies in one matmul.
+
+    ``m_b`` masks the coordinates that move body ``b``; ``arms`` (nb, 3, nc) holds ``A_b``.
+    """
+    moves = _static(structure)["moves"]
+    nb, nc = moves.shape
+    left = (moves[:, :, None] * omega[None]).transpose(1, 0, 2).reshape(nc, 3 * nb)
+    return left @ (arms * moves[:, None, :]).reshape(3 * nb, nc)
 
 
-def _couple_term(omega: Array, couples: Array) -> Array:
-    """``Z_b[a, c] = M_b·(ω_a × ω_c)`` for the couples summed per body, (nb, nc, nc)."""
-    return jnp.einsum("aci,bi->bac", jnp.cross(omega[:, None, :], omega[None, :, :]), couples)
+def _point_arms(omega: Array, v: Array, force: Array, virial: Array) -> Array:
+    """``A_b = (S_b - tr S_b I) Ω^T + (V × F_b)^T`` (nb, 3, nc), so that ``X_b = Ω A_b``.
+
+    ``X_b[a, c] = ω_a^T S_b ω_c - (ω_a·ω_c) tr S_b + ω_a·(v_c × F_b)``.
+    """
+    shifted = virial - jnp.trace(virial, axis1=1, axis2=2)[:, None, None] * jnp.eye(3)
+    return (jnp.einsum("bij,cj->bic", shifted, omega)
+            + jnp.swapaxes(jnp.cross(v[None, :, :], force[:, None, :]), 1, 2))
+
+
+def _couple_arms(omega: Array, couples: Array) -> Array:
+    """``(Ω × M_b)^T`` (nb, 3, nc), so ``Ω A_b`` holds ``Z_b[a, c] = M_b·(ω_a × ω_c)``."""
+    return jnp.swapaxes(jnp.cross(omega[None, :, :], couples[:, None, :]), 1, 2)
 
 
 def _load_stiffness(structure: Structure, loading: _Loading, omega: Array, v: Array) -> Array:
     """Stiffness of the point forces held fixed, of the couples, and of follower loads.
 
-    Point forces: ``Σ_b W_b ∘ X_b`` symmetrised. Couples: ``dQ_c/dq_a = M·(ω_a × ω_c)`` for
-    ``a`` before ``c``. Followers add ``J^T dF/dq = -X_b^T`` and ``-Z_b^T`` over the
-    coordinates that move their body. Terms a structure cannot have are not traced.
+    Point forces: ``(before + I/2) ∘ Σ_b X_b``, symmetrised. Couples: ``dQ_c/dq_a =
+    M·(ω_a × ω_c)`` for ``a`` before ``c``. Followers add ``J^T dF/dq = -X_b^T`` and ``-Z_b^T``
+    over the coordinates that move their body. Terms a structure cannot have are not traced.
     """
     st = _static(structure)
+    before = st["before"]
     p, f = loading.points, loading.forces
     virial = jnp.einsum("bp,pi,pj->bij", loading.force_bodies, p, f)
-    half = jnp.sum(st["hessian_weight"] * _point_term(omega, v, loading.force_bodies @ f,
-                                                      virial), axis=0)
+    points = _sum_over_bodies(structure, omega, _point_arms(omega, v, loading.force_bodies @ f,
+                                                            virial))
+    half = (before + 0.5 * np.eye(len(before))) * points
     stiffness = half + half.T
     if loading.couples.shape[0]:
         couple = loading.couple_bodies @ loading.couples
-        stiffness = stiffness + jnp.sum(st["turns"] * _couple_term(omega, couple), axis=0).T
+        stiffness = stiffness + (before * _sum_over_bodies(
+            structure, omega, _couple_arms(omega, couple))).T
     if loading.force_follower.any() or loading.couple_follower.any():
         mask = loading.force_bodies * loading.force_follower
-        follower = _point_term(omega, v, mask @ f, jnp.einsum("bp,pi,pj->bij", mask, p, f))
+        arms = _point_arms(omega, v, mask @ f, jnp.einsum("bp,pi,pj->bij", mask, p, f))
         cmask = loading.couple_bodies * loading.couple_follower
-        follower = follower + _couple_term(omega, cmask @ loading.couples)
-        stiffness = stiffness - jnp.sum(st["both"] * follower, axis=0).T
+        arms = arms + _couple_arms(omega, cmask @ loading.couples)
+        stiffness = stiffness - _sum_over_bodies(structure, omega, arms).T
     return stiffness
 
 
