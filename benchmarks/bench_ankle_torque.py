@@ -190,8 +190,8 @@ OpenSim over {r["n_single"]} random poses:
 {r['max_rel_diff']:.1e} of the largest torque. ligsim latency: `PassiveTorqueEstimator`
 (one jit-compiled call + NumPy conversion, synchronous CPU dispatch as in `ligsim torque`)
 over {3 * r['n_single']} calls; batch:
-`PassiveTorqueEstimator.batch` on {r['n_batch']} poses (chunks of 8192 over {os.cpu_count()} CPU
-threads, each a loop of vmapped blocks of 1024); both rates are the best of five. Goals
+`PassiveTorqueEstimator.batch` on {r['n_batch']} poses (chunks of 4096 over {os.cpu_count()} CPU
+threads, each a loop of vmapped blocks of 256); both rates are the best of five. Goals
 (issue 3): ≥ 50× OpenSim batched — {"met" if rate >= 50 else "NOT met"} ({rate:.0f}×);
 p99 < 100 µs — {"met" if r['lig_p99_us'] < 100 else "NOT met"} ({r['lig_p99_us']:.0f} µs).
 Shared machines are noisy (p99 is dominated by scheduling on a loaded machine): compare

@@ -198,8 +198,8 @@ def _torque_kernel(model: Model):
     return kernel
 
 
-_CHUNK = 8192  # poses per compiled batch call (PassiveTorqueEstimator.batch)
-_BLOCK = 1024  # poses per vmapped block inside a call
+_CHUNK = 4096  # poses per compiled batch call (PassiveTorqueEstimator.batch)
+_BLOCK = 256  # poses per vmapped block inside a call
 
 
 class PassiveTorqueEstimator:
