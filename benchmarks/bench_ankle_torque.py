@@ -143,22 +143,29 @@ def run(n_single: int, n_batch: int) -> dict:
     _latency(est, poses[:200])
     lig_p50, lig_p99 = _latency(est, poses, repeat=3)
     est.batch(big)
-    # Best of five for both tools: a shared machine's other jobs only ever slow a run down.
-    lig_rate = max(n_batch / _seconds(est.batch, big) for _ in range(5))
     osm = OpenSimTorque(model)
     _latency(osm, poses[:50])
-    ref, osim_rate = [], 0.0
-    for part in np.array_split(poses, 5):
-        t0 = time.perf_counter()
-        ref += [osm(*p) for p in part]
-        osim_rate = max(osim_rate, len(part) / (time.perf_counter() - t0))
+    # Three interleaved rounds; in each, the best of five for both tools (a shared machine's
+    # other jobs only ever slow a run down). The reported ratio is the median round's.
+    rounds = []
+    for _ in range(3):
+        lig = max(n_batch / _seconds(est.batch, big) for _ in range(5))
+        osim, ref = 0.0, []
+        for part in np.array_split(poses, 5):
+            t0 = time.perf_counter()
+            ref += [osm(*p) for p in part]
+            osim = max(osim, len(part) / (time.perf_counter() - t0))
+        rounds.append((lig / osim, lig, osim))
+    ratios = sorted(r[0] for r in rounds)
+    _, lig_rate, osim_rate = sorted(rounds)[1]
     ref = np.array(ref)
     osim_p50, osim_p99 = _latency(osm, poses[:500])
     ours = est.batch(poses)
     rel = np.abs(ours - ref).max() / np.abs(ref).max()
     return {"lig_p50_us": lig_p50 * 1e6, "lig_p99_us": lig_p99 * 1e6, "lig_rate": lig_rate,
             "osim_p50_us": osim_p50 * 1e6, "osim_p99_us": osim_p99 * 1e6,
-            "osim_rate": osim_rate, "max_rel_diff": rel, "n_single": n_single,
+            "osim_rate": osim_rate, "ratios": ratios, "max_rel_diff": rel,
+            "n_single": n_single,
             "n_batch": n_batch}
 
 
@@ -191,7 +198,9 @@ OpenSim over {r["n_single"]} random poses:
 (one jit-compiled call + NumPy conversion, synchronous CPU dispatch as in `ligsim torque`)
 over {3 * r['n_single']} calls; batch:
 `PassiveTorqueEstimator.batch` on {r['n_batch']} poses (chunks of 4096 over {os.cpu_count()} CPU
-threads, each a loop of vmapped blocks of 256); both rates are the best of five. Goals
+threads, each a loop of vmapped blocks of 256); each rate is the best of five within a round,
+the row is the median of three interleaved rounds (ratios {", ".join(f"{x:.0f}×" for x in
+r["ratios"])}). Goals
 (issue 3): ≥ 50× OpenSim batched — {"met" if rate >= 50 else "NOT met"} ({rate:.0f}×);
 p99 < 100 µs — {"met" if r['lig_p99_us'] < 100 else "NOT met"} ({r['lig_p99_us']:.0f} µs).
 Shared machines are noisy (p99 is dominated by scheduling on a loaded machine): compare
