@@ -31,88 +31,13 @@ from _sections import write_section
 jax.config.update("jax_cpu_enable_async_dispatch", False)
 
 from ligsim.studies.ankle_torque import (  # noqa: E402
-    DOFS,
     PassiveTorqueEstimator,
     load_base_model,
 )
+from ligsim.studies.ankle_torque_opensim import OpenSimTorque  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 SECTION = "## Ankle torque (issue 3)"
-
-
-def build_opensim(model):
-    """An OpenSim model with the same bodies, joint, points and laws as ``model``."""
-    import opensim as osim
-
-    st, prm = model.structure, model.params
-    om = osim.Model()
-    om.setName(model.name)
-    om.setGravity(osim.Vec3(0, 0, 0))
-    bodies = {}
-    for name in ("tibia", "foot"):
-        body = osim.Body(name, 1.0, osim.Vec3(0), osim.Inertia(0.01, 0.01, 0.01))
-        om.addBody(body)
-        bodies[name] = body
-    om.addJoint(osim.WeldJoint("tibia_weld", om.getGround(), bodies["tibia"]))
-    transform = osim.SpatialTransform()
-    ankle = st.joint_names.index("ankle")
-    for k, c in enumerate(st.joint_coordinates[ankle]):
-        axis = transform.updTransformAxis(k)
-        axis.setCoordinateNames(osim.ArrayStr(st.coordinate_names[c], 1))
-        axis.setAxis(osim.Vec3(*prm["coordinate_axis"][c]))
-        axis.set_function(osim.LinearFunction())
-    for k in (3, 4, 5):
-        transform.updTransformAxis(k).set_function(osim.Constant(0.0))
-    origin = osim.Vec3(*prm["joint_parent_p"][ankle])
-    om.addJoint(osim.CustomJoint("ankle", bodies["tibia"], origin, osim.Vec3(0),
-                                 bodies["foot"], osim.Vec3(0), osim.Vec3(0), transform))
-    pts = prm["point_position"]
-    for e, name in enumerate(st.element_names):
-        i = st.element_point_start[e]
-        law = st.element_laws[e]
-        slack = float(_slack(model)[e])
-        if law == "LinearTensionSpring":
-            expr = f"{float(prm['law_stiffness'][e])!r}*max(0,d-{slack!r})"
-        else:
-            shape, eps0 = float(prm["law_shape"][e]), float(prm["law_eps0"][e])
-            scale = float(prm["law_max_force"][e] / np.expm1(shape))
-            expr = f"{scale!r}*(exp({shape!r}*max(0,d/{slack!r}-1)/{eps0!r})-1)"
-        force = osim.ExpressionBasedPointToPointForce(
-            "tibia", osim.Vec3(*pts[i]), "foot", osim.Vec3(*pts[i + 1]), expr)
-        force.setName(name)  # a positive expression is a tension (pulls the points together)
-        om.addForce(force)
-    om.finalizeConnections()
-    return om
-
-
-def _slack(model):
-    import jax.numpy as jnp
-
-    from ligsim.model.kinematics import slack_lengths
-
-    params = {k: jnp.asarray(v) for k, v in model.params.items()}
-    return np.asarray(slack_lengths(model.structure, params))
-
-
-class OpenSimTorque:
-    """Generalized passive torques [dp, ie, aa] of the OpenSim model, one pose per call."""
-
-    def __init__(self, model) -> None:
-        import opensim as osim
-
-        self.om = build_opensim(model)
-        self.state = self.om.initSystem()
-        self.coords = [self.om.getCoordinateSet().get(d) for d in DOFS]
-        self.solver = osim.InverseDynamicsSolver(self.om)
-        self.udot = osim.Vector(3, 0.0)
-        names = [self.om.getCoordinateSet().get(i).getName() for i in range(3)]
-        self.order = [names.index(d) for d in DOFS]
-
-    def __call__(self, dp, ie, aa):
-        for c, v in zip(self.coords, (dp, ie, aa), strict=True):
-            c.setValue(self.state, float(v), False)
-        tau = self.solver.solve(self.state, self.udot)
-        return -np.array([tau.get(i) for i in self.order])
 
 
 def _latency(fn, poses, repeat=1):

@@ -309,55 +309,12 @@ def test_reproduce_smoke(tmp_path):
 
 
 def _opensim_torques(model, angles):
-    """Generalized torques [dp, ie, aa] of an OpenSim model built from the same points/laws."""
-    osim = pytest.importorskip("opensim")
-    st, prm = model.structure, model.params
-    slack = np.asarray(slack_lengths(st, {k: jnp.asarray(v) for k, v in prm.items()}))
-    om = osim.Model()
-    om.setGravity(osim.Vec3(0, 0, 0))
-    bodies = {n: osim.Body(n, 1.0, osim.Vec3(0), osim.Inertia(0.01, 0.01, 0.01))
-              for n in ("tibia", "foot")}
-    for b in bodies.values():
-        om.addBody(b)
-    om.addJoint(osim.WeldJoint("tibia_weld", om.getGround(), bodies["tibia"]))
-    transform = osim.SpatialTransform()
-    j = st.joint_names.index("ankle")
-    for k, c in enumerate(st.joint_coordinates[j]):  # aa, ie, dp: body-fixed sequence
-        axis = transform.updTransformAxis(k)
-        axis.setCoordinateNames(osim.ArrayStr(st.coordinate_names[c], 1))
-        axis.setAxis(osim.Vec3(*prm["coordinate_axis"][c]))
-        axis.set_function(osim.LinearFunction())
-    for k in (3, 4, 5):
-        transform.updTransformAxis(k).set_function(osim.Constant(0.0))
-    om.addJoint(osim.CustomJoint("ankle", bodies["tibia"], osim.Vec3(*prm["joint_parent_p"][j]),
-                                 osim.Vec3(0), bodies["foot"], osim.Vec3(0), osim.Vec3(0),
-                                 transform))
-    pts = prm["point_position"]
-    for e, name in enumerate(st.element_names):
-        i, l0 = st.element_point_start[e], float(slack[e])
-        if st.element_laws[e] == "LinearTensionSpring":
-            expr = f"{float(prm['law_stiffness'][e])!r}*max(0,d-{l0!r})"
-        else:  # Thelen 2003 passive
-            k_pe, e0 = float(prm["law_shape"][e]), float(prm["law_eps0"][e])
-            scale = float(prm["law_max_force"][e] / np.expm1(k_pe))
-            expr = f"{scale!r}*(exp({k_pe!r}*max(0,d/{l0!r}-1)/{e0!r})-1)"
-        force = osim.ExpressionBasedPointToPointForce(
-            "tibia", osim.Vec3(*pts[i]), "foot", osim.Vec3(*pts[i + 1]), expr)
-        force.setName(name)
-        om.addForce(force)
-    om.finalizeConnections()
-    state = om.initSystem()
-    coords = [om.getCoordinateSet().get(d) for d in at.DOFS]
-    order = [[om.getCoordinateSet().get(i).getName() for i in range(3)].index(d)
-             for d in at.DOFS]
-    solver, udot = osim.InverseDynamicsSolver(om), osim.Vector(3, 0.0)
-    out = []
-    for a in angles:
-        for c, v in zip(coords, a, strict=True):
-            c.setValue(state, float(v), False)
-        tau = solver.solve(state, udot)  # = -(applied generalized forces) at rest
-        out.append([-tau.get(i) for i in order])
-    return np.array(out)
+    """Generalized torques [dp, ie, aa] of the OpenSim twin (same points and laws)."""
+    pytest.importorskip("opensim")
+    from ligsim.studies.ankle_torque_opensim import OpenSimTorque
+
+    reference = OpenSimTorque(model)
+    return np.array([reference(*a) for a in angles])
 
 
 @pytest.mark.opensim
