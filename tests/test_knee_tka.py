@@ -153,15 +153,51 @@ def test_slack_lcl_of_the_lax_knee_has_no_us_stiffness(models):
     assert K.stiffness_for_strain_change(models["lax"], lax, "LCL", 0.0057) is None
 
 
-def test_fit_recovers_synthetic_stiffnesses(models):
-    m = models["balanced"]
-    data = K.synthetic_measurements(m, FLEX, noise=False)
-    assert data["synthetic"].all()
-    fit = K.fit_stiffness(m, data)
+def test_fit_command_recovers_synthetic_stiffnesses(models, tmp_path):
+    # `ligsim fit knee-tka`: noise-free SYNTHETIC data from known k are fitted back.
+    import json
+
+    from ligsim.cli import main
+
+    data = K.synthetic_measurements(models["balanced"], FLEX, noise=False)
+    csv = tmp_path / "squat.csv"
+    data.to_csv(csv, index=False)
+    out = tmp_path / "fit"
+    assert main(["fit", "knee-tka", "--data", str(csv), "--out", str(out), "--quiet"]) == 0
+    summary = json.loads((out / "fit.json").read_text())
     for lig, k in K.SYNTHETIC_TRUE_K.items():
-        assert fit["k"][lig] == pytest.approx(k, rel=1e-3)
-    val = fit["validation"].set_index("quantity")
-    assert val.loc["ie_deg", "rmse"] < 1e-3
+        assert summary["k_N"][lig] == pytest.approx(k, rel=1e-3)
+        assert summary["k_nominal_N"][lig] == TABLE3["balanced"][lig][1]
+    assert summary["data_synthetic"] is True
+    fitted = {r["quantity"]: r for r in summary["validation_fitted"]}
+    assert fitted["ie_deg"]["rmse"] < 1e-3
+    assert (out / "validation.csv").read_text().startswith("# data: SYNTHETIC")
+    assert (out / "fitted_squat.csv").read_text().startswith("# data: SYNTHETIC")
+
+
+def test_fit_command_keeps_earlier_outputs(tmp_path, capsys):
+    from ligsim.cli import main
+
+    (tmp_path / "fit.json").write_text("mine")
+    csv = tmp_path / "squat.csv"
+    _squat_csv(csv)
+    assert main(["fit", "knee-tka", "--data", str(csv), "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err.strip() == (
+        f"ligsim: error: {tmp_path}: would replace fit.json; pass --force or choose another "
+        "--out")
+    assert (tmp_path / "fit.json").read_text() == "mine"
+    assert main(["fit", "knee-tka", "--data", str(csv), "--out", str(tmp_path / "o"),
+                 "--ligaments", "MCL,ACL"]) == 2
+    assert capsys.readouterr().err.strip() == (
+        "ligsim: error: --ligaments: must name ligaments among MCL, LCL, MPFL, LPFL, PL; "
+        "got 'MCL,ACL'")
+
+
+def _squat_csv(path, **changes):
+    rows = {c: [0.0, 0.0] for c in K.CSV_COLUMNS} | {"flexion_deg": [35.0, 50.0],
+                                                     "synthetic": [False, False]}
+    pd.DataFrame(rows | changes).to_csv(path, index=False)
+    return path
 
 
 def test_kinematics_csv_needs_its_columns(tmp_path):
@@ -169,10 +205,25 @@ def test_kinematics_csv_needs_its_columns(tmp_path):
     pd.DataFrame({"flexion_deg": [35.0], "vv_deg": [0.0]}).to_csv(path, index=False)
     with pytest.raises(LigError, match="columns: must include"):
         K.read_kinematics_csv(path)
-    good = tmp_path / "good.csv"
-    pd.DataFrame({c: [0.0] for c in K.CSV_COLUMNS} | {"synthetic": [True]}).to_csv(
-        good, index=False)
-    assert len(K.read_kinematics_csv(good)) == 1
+    good = K.read_kinematics_csv(_squat_csv(tmp_path / "good.csv"))
+    assert len(good) == 2 and not good["synthetic"].any()
+
+
+@pytest.mark.parametrize(("changes", "message"), [
+    ({"ie_deg": [0.0, float("nan")]}, "ie_deg: must be a finite number; got nan (row 2)"),
+    ({"ap_mm": ["1.0", "x"]}, "ap_mm: must be a finite number; got 'x' (row 2)"),
+    ({"flexion_deg": [20.0, 50.0]},
+     "flexion_deg: must be within the simulator's squat range 35-110 deg; got 20 (row 1)"),
+    ({"flexion_deg": [50.0, 40.0]},
+     "flexion_deg: must increase from row to row; got 40 after 50 (row 2)"),
+    ({"synthetic": [True, False]},
+     "synthetic: must be one value for the file, true or false; got ['False', 'True']"),
+])
+def test_kinematics_csv_rules(tmp_path, changes, message):
+    path = _squat_csv(tmp_path / "bad.csv", **changes)
+    with pytest.raises(LigError) as err:
+        K.read_kinematics_csv(path)
+    assert str(err.value) == f"{path}: {message}"
 
 
 def test_reproduce_writes_tables_figures_report(tmp_path):

@@ -1,8 +1,14 @@
-"""JAX set-up shared by the numerical core: float64, and a persistent compilation cache.
+"""JAX set-up shared by the numerical core: float64, CPU threading, a compilation cache.
 
 Importing ligsim enables float64 (results must be float64) and points JAX's persistent
 compilation cache at a user cache folder, so a second run of the same command does not
 compile again. Set ``LIGSIM_CACHE_DIR`` to move it, or to an empty string to disable it.
+
+It also turns off XLA's intra-op threading of small matrix products on CPU
+(``--xla_cpu_multi_thread_eigen=false``) unless ``XLA_FLAGS`` already sets it: ligsim's
+batches are thousands of tiny products, which threads only slow down, and large batches are
+split over the cores by the solver itself (15-30 % faster on benchmark 2b). This takes
+effect only if no JAX computation ran before ligsim was imported.
 """
 
 from __future__ import annotations
@@ -10,7 +16,11 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
-import jax
+_EIGEN_FLAG = "--xla_cpu_multi_thread_eigen"
+if _EIGEN_FLAG not in os.environ.get("XLA_FLAGS", ""):
+    os.environ["XLA_FLAGS"] = f"{os.environ.get('XLA_FLAGS', '')} {_EIGEN_FLAG}=false".strip()
+
+import jax  # noqa: E402  (XLA reads XLA_FLAGS when its CPU client starts)
 
 jax.config.update("jax_enable_x64", True)
 

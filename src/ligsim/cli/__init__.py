@@ -17,7 +17,7 @@ __all__ = ["main"]
 
 #: Command modules, each with ``register(subparsers)``.
 COMMANDS = ("ligsim.cli.model_cmd", "ligsim.cli.run_cmd", "ligsim.cli.torque_cmd",
-            "ligsim.cli.reproduce_cmd")
+            "ligsim.cli.reproduce_cmd", "ligsim.cli.fit_cmd")
 
 
 def build_parser() -> argparse.ArgumentParser:

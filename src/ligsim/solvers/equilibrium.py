@@ -124,13 +124,16 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0):
                 "residual": jnp.zeros(0)}
     q, params = state_of(x)
     lengths = _lengths(structure, params, q)
-    total = _generalized_forces(structure, params, q, load_values, slack)
+    reactions = jnp.zeros(0)
+    if structure.prescribed:  # the free coordinates' generalized forces are the residual
+        total = _generalized_forces(structure, params, q, load_values, slack)
+        reactions = -total[jnp.asarray(structure.prescribed, int)]
     return {
         "q": q,
         "lengths": lengths,
         "forces": _forces(structure, params, lengths, slack),
         "actuator_forces": x[n_free:],
-        "reactions": -total[jnp.asarray(structure.prescribed, int)],
+        "reactions": reactions,
         "measures": _measures(structure, params, q),
         **info,
     }

@@ -71,7 +71,8 @@ IMPLANT_IE_DEG = 3.2
 #: used for Table 6 where ligsim's generic knee has no such k.
 PAPER_US_K = {"balanced": {"MCL": (360.0, 440.0), "LCL": (280.0, 1250.0)},
               "lax": {"MCL": (650.0, 745.0)}}
-START_DEG = 35.0
+START_DEG = 35.0   # the squat's range (deg): the simulator's, after seed 001's protocol
+FLEXION_END_DEG = 110.0
 QUAD_BUNDLES = 4.0   # the cable over the clamp: T + 2T + T
 ANKLE_AP_STIFFNESS = 1.0e7   # N/m, bushings.ankle_ap (1e4 N/mm)
 #: Near-singular frames (slack LCL, patellar spin) converge slowly once damping grows.
@@ -100,13 +101,20 @@ def load_variant(variant: str) -> Model:
     return load_model(VARIANTS[variant])
 
 
+def ligament_stiffness(model: Model, ligament: str) -> float:
+    """Whole-ligament stiffness (N per unit strain): the sum over its bundles."""
+    ei = model.structure.element_names
+    return float(sum(float(model.params["law_stiffness"][ei.index(b)])
+                     for b in LIGAMENTS[ligament]))
+
+
 def parameter_set(model: Model) -> tuple[Param, ...]:
     """Ligament and implant parameters whose derivatives every squat solve carries."""
     s = model.structure
     ei = {n: i for i, n in enumerate(s.element_names)}
     out = []
     for lig, bundles in LIGAMENTS.items():
-        k0 = sum(float(model.params["law_stiffness"][ei[b]]) for b in bundles)
+        k0 = ligament_stiffness(model, lig)
         out.append(Param(f"k_{lig}", "N", tuple(("law_stiffness", (ei[b],), 1 / len(bundles))
                                                 for b in bundles), 0.1 * k0,
                          f"{lig} k (+10 %)"))
@@ -392,8 +400,7 @@ def stiffness_for_strain_change(
     """
     names = [p.name for p in nominal.params]
     col = names.index(f"k_{ligament}")
-    k0 = sum(float(model.params["law_stiffness"][model.structure.element_names.index(b)])
-             for b in LIGAMENTS[ligament])
+    k0 = ligament_stiffness(model, ligament)
     if np.all(nominal.ligament_force(ligament) <= 0.0):
         return None
     base = nominal.ligament_strain(ligament).mean()
@@ -467,18 +474,52 @@ LOAD_WEIGHT = 0.1   # residual weight of a load in N: 10 N count as 1 deg or 1 m
 
 
 def read_kinematics_csv(path: str | Path) -> pd.DataFrame:
-    """Read measured squat kinematics.
+    """Read measured squat kinematics, checking every value.
 
-    Format: one row per frame; columns ``flexion_deg, vv_deg, ie_deg, ap_mm, ml_mm, is_mm``
-    (Grood-Suntay, seed 001 signs: valgus, external, medial, anterior, proximal positive),
-    optional ``quad_N``, and ``synthetic`` (true for generated data). ``#`` lines are
-    comments.
+    Format: one row per frame, flexion increasing within the simulator's squat range
+    (35-110 deg); columns ``flexion_deg, vv_deg, ie_deg, ap_mm, ml_mm, is_mm`` (Grood-Suntay,
+    seed 001 signs: valgus, external, medial, anterior, proximal positive), optional
+    ``quad_N``, and ``synthetic`` (true for generated data, false for measurements; one
+    value for the whole file). ``#`` lines are comments.
+
+    Raises
+    ------
+    LigError
+        ``file: column: rule; got value (row n)`` for a missing column, a value that is not
+        a finite number, flexion outside the range or not increasing, or a mixed
+        ``synthetic`` column.
     """
     df = pd.read_csv(path, comment="#")
     missing = [c for c in (*CSV_COLUMNS, "synthetic") if c not in df.columns]
     if missing:
         raise LigError(f"{path}: columns: must include {', '.join(CSV_COLUMNS)}, synthetic; "
                        f"missing {missing}")
+    if df.empty:
+        raise LigError(f"{path}: rows: must hold at least one frame; got none")
+    for col in (*CSV_COLUMNS, *[c for c in CSV_OPTIONAL if c in df.columns]):
+        values = pd.to_numeric(df[col], errors="coerce").to_numpy(float)
+        bad = np.flatnonzero(~np.isfinite(values))
+        if bad.size:
+            raw = df[col].iloc[bad[0]]
+            shown = repr(raw) if isinstance(raw, str) else f"{float(raw):g}"
+            raise LigError(f"{path}: {col}: must be a finite number; got {shown} "
+                           f"(row {bad[0] + 1})")
+        df[col] = values
+    flex = df["flexion_deg"].to_numpy()
+    out = np.flatnonzero((flex < START_DEG) | (flex > FLEXION_END_DEG))
+    if out.size:
+        raise LigError(f"{path}: flexion_deg: must be within the simulator's squat range "
+                       f"{START_DEG:g}-{FLEXION_END_DEG:g} deg; got {flex[out[0]]:g} "
+                       f"(row {out[0] + 1})")
+    back = np.flatnonzero(np.diff(flex) <= 0)
+    if back.size:
+        raise LigError(f"{path}: flexion_deg: must increase from row to row; got "
+                       f"{flex[back[0] + 1]:g} after {flex[back[0]]:g} (row {back[0] + 2})")
+    flags = df["synthetic"].astype(str).str.strip().str.lower()
+    if not flags.isin(("true", "false")).all() or flags.nunique() != 1:
+        raise LigError(f"{path}: synthetic: must be one value for the file, true or false; "
+                       f"got {sorted(set(df['synthetic'].astype(str)))}")
+    df["synthetic"] = flags == "true"
     return df
 
 
@@ -509,9 +550,7 @@ def fit_stiffness(
     plist = parameter_set(model)
     names = [p.name for p in plist]
     cols = [names.index(f"k_{lig}") for lig in ligaments]
-    ei = model.structure.element_names
-    k0 = np.array([sum(float(model.params["law_stiffness"][ei.index(b)]) for b in LIGAMENTS[g])
-                   for g in ligaments])
+    k0 = np.array([ligament_stiffness(model, g) for g in ligaments])
     state = {"x": None, "result": None}
 
     def solve(k):
@@ -563,7 +602,6 @@ def validation_table(result: Squat, data: pd.DataFrame) -> pd.DataFrame:
 # ── the whole study (seed 001 Tables 3-6, Figs. 2-3) ───────────────────────────
 
 FRAMES = 16
-FLEXION_END_DEG = 110.0
 #: Synthetic "measured" squat for the fitting demo (SYNTHETIC: generated by ligsim from the
 #: balanced model with these whole-ligament stiffnesses, plus Gaussian noise).
 SYNTHETIC_TRUE_K = {"MCL": 480.0, "LCL": 560.0}
@@ -581,11 +619,9 @@ def synthetic_measurements(model: Model, flexion_deg: ArrayLike, *, noise: bool 
     """A SYNTHETIC measured squat: the model with :data:`SYNTHETIC_TRUE_K`, plus noise."""
     plist = parameter_set(model)
     names = [p.name for p in plist]
-    ei = model.structure.element_names
     theta = np.zeros(len(plist))
     for lig, k in SYNTHETIC_TRUE_K.items():
-        k0 = sum(float(model.params["law_stiffness"][ei.index(b)]) for b in LIGAMENTS[lig])
-        theta[names.index(f"k_{lig}")] = k - k0
+        theta[names.index(f"k_{lig}")] = k - ligament_stiffness(model, lig)
     table = squat_table(squat(model, flexion_deg, theta=theta, variant="synthetic"))
     cols = [*CSV_COLUMNS, "quad_N"]
     data = table[cols].copy()
@@ -598,10 +634,9 @@ def synthetic_measurements(model: Model, flexion_deg: ArrayLike, *, noise: bool 
 
 
 def _k_theta(plist, ligament: str, k: float, model: Model) -> NDArray[np.float64]:
-    ei = model.structure.element_names
-    k0 = sum(float(model.params["law_stiffness"][ei.index(b)]) for b in LIGAMENTS[ligament])
     theta = np.zeros(len(plist))
-    theta[[p.name for p in plist].index(f"k_{ligament}")] = k - k0
+    theta[[p.name for p in plist].index(f"k_{ligament}")] = k - ligament_stiffness(model,
+                                                                                  ligament)
     return theta
 
 
@@ -618,8 +653,7 @@ def sensitivity(model: Model, nominal: Squat) -> dict[str, Any]:
         ks = {sign: stiffness_for_strain_change(model, nominal, lig, sign * err)
               for sign in (+1, -1)}
         t5.append({"variant": nominal.variant, "ligament": lig, "strain_change": err,
-                   "k_nominal_N": sum(float(model.params["law_stiffness"][
-                       model.structure.element_names.index(b)]) for b in LIGAMENTS[lig]),
+                   "k_nominal_N": ligament_stiffness(model, lig),
                    "k_for_plus_N": ks[+1], "k_for_minus_N": ks[-1]})
         found = sorted(v for v in ks.values() if v is not None)
         if not found and not np.all(nominal.ligament_force(lig) <= 0.0):

@@ -1,0 +1,77 @@
+"""``ligsim fit knee-tka --data FILE --out DIR``: fit ligament stiffnesses to a measured squat.
+
+The measured squat is a CSV in the format of
+:func:`ligsim.studies.knee_tka.read_kinematics_csv`; the fit is
+:func:`ligsim.studies.knee_tka.fit_stiffness` (least squares through the solver's implicit
+derivatives). Writes ``fit.json``, ``fitted_squat.csv`` and ``validation.csv``; whether the
+data are synthetic is carried from the file into every output.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ligsim._errors import LigError
+
+__all__ = ["register"]
+
+OUTPUTS = ("fit.json", "fitted_squat.csv", "validation.csv")
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``fit`` command."""
+    fit = sub.add_parser("fit", help="fit a study's ligament stiffnesses to measured data")
+    fit.add_argument("study", choices=("knee-tka",), help="the study whose model is fitted")
+    fit.add_argument("--data", required=True, type=Path,
+                     help="measured squat CSV: flexion_deg, vv_deg, ie_deg, ap_mm, ml_mm, "
+                          "is_mm, [quad_N], synthetic")
+    fit.add_argument("--out", required=True, type=Path, help="output folder")
+    fit.add_argument("--variant", default="balanced", choices=("balanced", "lax"),
+                     help="bundled knee the fit starts from (default: balanced)")
+    fit.add_argument("--ligaments", default="MCL,LCL",
+                     help="comma-separated ligaments whose k is fitted (default: MCL,LCL)")
+    fit.add_argument("--force", action="store_true", help="replace earlier outputs in --out")
+    fit.add_argument("--quiet", action="store_true", help="print nothing on success")
+    fit.set_defaults(handler=_fit)
+
+
+def _fit(args: argparse.Namespace) -> int:
+    from ligsim.studies import knee_tka as K
+
+    ligaments = tuple(name.strip() for name in args.ligaments.split(",") if name.strip())
+    unknown = [name for name in ligaments if name not in K.LIGAMENTS]
+    if not ligaments or unknown:
+        raise LigError(f"--ligaments: must name ligaments among {', '.join(K.LIGAMENTS)}; "
+                       f"got {args.ligaments!r}")
+    existing = [name for name in OUTPUTS if (args.out / name).exists()]
+    if existing and not args.force:
+        raise LigError(f"{args.out}: would replace {', '.join(existing)}; pass --force or "
+                       "choose another --out")
+    data = K.read_kinematics_csv(args.data)
+    synthetic = bool(data["synthetic"].iloc[0])
+    model = K.load_variant(args.variant)
+    fit = K.fit_stiffness(model, data, ligaments, variant=f"{args.variant}-fit")
+    nominal = K.validation_table(K.squat(model, data["flexion_deg"], variant=args.variant),
+                                 data)
+    summary = {
+        "study": "knee-tka", "variant": args.variant, "data": str(args.data),
+        "data_synthetic": synthetic, "frames": len(data),
+        "k_N": fit["k"], "k_se_N": fit["k_se"],
+        "k_nominal_N": {g: K.ligament_stiffness(model, g) for g in ligaments},
+        "validation_fitted": fit["validation"].to_dict(orient="records"),
+        "validation_nominal": nominal.to_dict(orient="records"),
+    }
+    args.out.mkdir(parents=True, exist_ok=True)
+    label = "# data: SYNTHETIC (generated, not measured)\n" if synthetic else ""
+    (args.out / "fit.json").write_text(json.dumps(summary, indent=2) + "\n")
+    (args.out / "fitted_squat.csv").write_text(label + K.squat_table(fit["squat"])
+                                               .to_csv(index=False))
+    (args.out / "validation.csv").write_text(label + fit["validation"].to_csv(index=False))
+    if not args.quiet:
+        kind = "SYNTHETIC data" if synthetic else "measured data"
+        fitted = ", ".join(f"{g} {k:.0f} ± {fit['k_se'][g]:.0f} N" for g, k in fit["k"].items())
+        print(f"knee-tka fit to {args.data} ({kind}): {fitted}; wrote "
+              f"{', '.join(OUTPUTS)} to {args.out}")
+    return 0
