@@ -288,11 +288,16 @@ def report(r: dict) -> str:
         "chunks of the SciPy loop are interleaved so that the ratio compares like with like. "
         "Largest pose reached: "
         f"{r['max_translation_m'] * 1e3:.1f} mm, {np.degrees(r['max_rotation_rad']):.1f}°. "
-        "Where the time goes: one Newton iteration evaluates the residual and closed-form "
-        f"tangent stiffness once ({r['tangent_s'] / r['residual_s']:.1f}× the residual's cost; "
-        "body wrenches and coordinate twists, `ligsim.model.statics`), solves the damped "
-        "normal equations, and evaluates one or more line-search residuals. "
-        "`solve_equilibrium` splits batches of 512 or more over the CPU threads.",
+        "Where the time goes: while every condition of a batch takes full Newton steps (here "
+        "all of them), an iteration linearizes once, at its trial point: residual and "
+        "closed-form tangent together "
+        f"({r['tangent_s'] / r['residual_s']:.1f}× the residual's cost; body wrenches and "
+        "coordinate twists, `ligsim.model.statics`), then the damped normal equations by "
+        "unrolled elimination; conditions already converged skip the line search. ligsim "
+        "turns XLA's intra-op threading of small products off and `solve_equilibrium` splits "
+        "batches of 512 or more over the CPU threads instead. SciPy's own rate on this shared "
+        "machine has varied between sessions (190–303 solves/s); the interleaved ratio is the "
+        "figure to compare.",
         "",
     ])
 

@@ -370,3 +370,33 @@ def test_bushing_deflections_are_load_over_stiffness():
     # A force at the block's origin and a moment about z: the Cardan z angle is the rotation.
     expected[2, [0, 1, 5]] = [3.0 / 1000.0, 4.0 / 2000.0, 2.0 / 40.0]
     np.testing.assert_allclose(eq.q, expected, atol=1e-12)
+
+
+def test_batch_wide_linearization_choice_keeps_every_conditions_iterates():
+    # Newton linearizes at trial points while the whole batch takes full steps and at the
+    # current point once any condition backtracks (a batch-wide choice): each condition's
+    # iterates, iteration count and status must be those it has when solved alone.
+    import jax
+    import jax.numpy as jnp
+
+    from ligsim.solvers.newton import NewtonOptions, newton_solve
+
+    def residual(x, a):  # arctan: full Newton steps from far away overshoot and backtrack
+        return jnp.arctan(x - a) + 0.05 * (x - a)
+
+    def solve(a, x0, axis):
+        return newton_solve(lambda x: residual(x, a), x0, jnp.full(2, 1e-12), jnp.full(2, 50.0),
+                            NewtonOptions(), batch_axis=axis)
+
+    a = jnp.array([[0.3, -0.2], [8.0, 1.0], [0.1, 0.0], [-12.0, 5.0]])
+    x0 = jnp.zeros((4, 2))
+    together = jax.jit(jax.vmap(lambda a, x: solve(a, x, "b"), axis_name="b"))(a, x0)
+    for i in range(4):
+        alone = jax.jit(lambda a, x: solve(a, x, None))(a[i], x0[i])
+        np.testing.assert_array_equal(together[0][i], alone[0])
+        assert together[1]["iterations"][i] == alone[1]["iterations"]
+        assert together[1]["status"][i] == alone[1]["status"] == Status.CONVERGED
+        np.testing.assert_allclose(together[0][i], a[i], atol=1e-11)
+    pair = jnp.array([0, 2])  # these two never backtrack: the batch stays on trial points
+    easy = jax.jit(jax.vmap(lambda a, x: solve(a, x, "b"), axis_name="b"))(a[pair], x0[pair])
+    np.testing.assert_array_equal(easy[0], together[0][pair])

@@ -193,6 +193,14 @@ def test_fit_command_keeps_earlier_outputs(tmp_path, capsys):
         "got 'MCL,ACL'")
 
 
+def test_fit_refuses_a_ligament_slack_all_squat(models):
+    data = pd.DataFrame({c: np.zeros(FLEX.size) for c in K.CSV_COLUMNS} | {"flexion_deg": FLEX})
+    with pytest.raises(LigError) as err:
+        K.fit_stiffness(models["lax"], data, ("MCL", "LCL"), variant="lax")
+    assert str(err.value) == ("ligaments: must carry load somewhere in the squat to be fitted; "
+                              "got LCL slack in every frame (variant 'lax')")
+
+
 def _squat_csv(path, **changes):
     rows = {c: [0.0, 0.0] for c in K.CSV_COLUMNS} | {"flexion_deg": [35.0, 50.0],
                                                      "synthetic": [False, False]}

@@ -78,6 +78,10 @@ def _jnp_params(params: Mapping[str, Array]) -> dict[str, Array]:
     return {k: jnp.asarray(v) for k, v in params.items()}
 
 
+#: Name of the conditions' vmap axis: Newton takes batch-wide decisions over it.
+_BATCH = "conditions"
+
+
 def _solve_one(structure, options, params, slack, q_base, load_values, x0):
     """Equilibrium of one condition; returns a dict of outputs for that condition.
 
@@ -115,7 +119,8 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0):
                       options.newton.max_translation_step)
     limit = limit.at[n_free:].set(1e4)  # actuator tension may move by up to 10 kN per step
     if balanced:
-        solve = lambda f, x: newton_solve(f, x, tol, limit, options.newton, linearize)  # noqa: E731
+        solve = lambda f, x: newton_solve(f, x, tol, limit, options.newton,  # noqa: E731
+                                          linearize, _BATCH)
         tangent = lambda g, y: jnp.linalg.solve(jax.jacfwd(g)(y), y)  # noqa: E731
         x, info = jax.lax.custom_root(residual, x0, solve, tangent, has_aux=True)
     else:
@@ -172,10 +177,10 @@ def solve_batch(
             return {**_solve_one(structure, options, merged, slack, q, loads, x),
                     "slack": slack}
 
-        return jax.vmap(one)(q_base, load_values, x0, dict(per_condition))
+        return jax.vmap(one, axis_name=_BATCH)(q_base, load_values, x0, dict(per_condition))
     slack = slack_lengths(structure, params)
     one = partial(_solve_one, structure, options, params, slack)
-    out = jax.vmap(one)(q_base, load_values, x0)
+    out = jax.vmap(one, axis_name=_BATCH)(q_base, load_values, x0)
     out["slack"] = slack
     return out
 

@@ -99,6 +99,7 @@ def newton_solve(
     step_limit: Array,
     options: NewtonOptions,
     linearize: Callable[[Array], tuple[Array, Array]] | None = None,
+    batch_axis: str | None = None,
 ) -> tuple[Array, dict[str, Array]]:
     """Drive ``residual(x)`` to within ``tolerance`` componentwise.
 
@@ -115,9 +116,15 @@ def newton_solve(
     options : NewtonOptions
     linearize : callable, optional
         ``x (n,) -> (r (n,), dr/dx (n, n))`` in one pass (closed form); forward-mode
-        autodiff of ``residual`` when omitted. Evaluated once per iteration, at the current
-        point: exact Newton (reusing the tangent of a trial point saves ~10 % on easy
-        batches but doubles the iterations of hard ones).
+        autodiff of ``residual`` when omitted. Exact Newton: every step uses the tangent at
+        the current point.
+    batch_axis : str, optional
+        Name of the ``vmap`` axis the solve is batched over, so that the batch can choose
+        together where to linearize: while every condition takes full steps, at each
+        iteration's trial point (the next iterate's tangent then comes with the residual
+        that accepts it: one linearization per iteration); once any condition backtracks,
+        at the current point, with cheap residuals for the trials. Without it each
+        condition chooses alone, which under ``vmap`` computes both.
 
     Returns
     -------
@@ -140,37 +147,49 @@ def newton_solve(
     def done(r):
         return jnp.all(jnp.abs(r) <= 1.0)
 
+    def every(flags):  # all over the batch: a predicate lax.cond can branch on under vmap
+        if batch_axis is None:
+            return flags
+        return jax.lax.psum(jnp.where(flags, 0, 1), batch_axis) == 0
+
     def cond(state):
         *_, it, status = state
         return (it < options.max_iter) & (status < 0)
 
     def body(state):
-        x, r, damping, it, status = state
-        jac = linear(x)[1]
+        x, r, jac, fresh, easy, damping, it, status = state
+        # fresh: jac is the tangent at x; easy: linearize at the trial (no backtracking yet).
+        # Under vmap the loop carries these per condition (frozen once a condition is done),
+        # so the batch agrees on them here, where lax.cond branches on them.
+        settled = status >= 0
+        fresh, easy = every(fresh | settled), every(easy | settled)
+        jac = jax.lax.cond(fresh, lambda: jac, lambda: linear(x)[1])
         scale = jnp.maximum(jnp.linalg.norm(jac, axis=0), 1e-12)
         d = _step(jac, r, damping, scale)
         # Clip so no coordinate moves more than its step limit.
         d = d * jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(d), 1e-300)))
         current = 0.5 * jnp.sum(r**2)
+        r_t, jac_t = jax.lax.cond(easy, lambda: linear(x + d), lambda: (scaled(x + d), jac))
 
         # Backtrack from the full step: halve until the merit drops (Armijo), at most
-        # ``line_search`` times. Usually the full step passes and costs one residual. A batch
-        # runs until its last condition is done: the ones done already must not search
-        # (their merit is at round-off), or every later iteration costs them eight residuals.
+        # ``line_search`` times. Usually the full step passes. A batch runs until its last
+        # condition is done: the ones done already must not search (their merit is at
+        # round-off), or every later iteration costs them eight residuals.
         def short(search):
-            alpha, r_t, k = search
-            return ((merit(r_t) >= current * (1.0 - 1e-4 * alpha)) & (k < options.line_search)
+            alpha, r_a, k = search
+            return ((merit(r_a) >= current * (1.0 - 1e-4 * alpha)) & (k < options.line_search)
                     & (status < 0))
 
         def halve(search):
             alpha, _, k = search
             return alpha / 2, scaled(x + alpha / 2 * d), k + 1
 
-        alpha, r_t, k = jax.lax.while_loop(short, halve, (1.0, scaled(x + d), 0))
-        accepted = merit(r_t) < current * (1.0 - 1e-4 * alpha)
+        alpha, r_a, k = jax.lax.while_loop(short, halve, (1.0, r_t, 0))
+        accepted = merit(r_a) < current * (1.0 - 1e-4 * alpha)
+        whole = accepted & (k == 0)
         x_new = jnp.where(accepted, x + alpha * d, x)
-        r_new = jnp.where(accepted, r_t, r)
-        damping = jnp.where(accepted & (k == 0), damping * 0.1, damping * 10.0)
+        r_new = jnp.where(accepted, r_a, r)
+        damping = jnp.where(whole, damping * 0.1, damping * 10.0)
         damping = jnp.clip(damping, 1e-14, 1e10)
         status = jnp.where(
             ~jnp.all(jnp.isfinite(r_new)),
@@ -178,13 +197,17 @@ def newton_solve(
             jnp.where(done(r_new), int(Status.CONVERGED),
                       jnp.where(damping >= 1e10, int(Status.STALLED), -1)),
         )
-        return x_new, r_new, damping, it + 1, status
+        easy = easy & (whole | (status >= 0))  # once a condition backtracks, for good
+        return (x_new, r_new, jnp.where(whole, jac_t, jac), easy, easy, damping, it + 1,
+                status)
 
     r0 = scaled(x0)
     status0 = jnp.where(done(r0), int(Status.CONVERGED),
                         jnp.where(jnp.all(jnp.isfinite(r0)), -1, int(Status.NOT_FINITE)))
-    init = (x0, r0, jnp.asarray(1e-10), jnp.asarray(0), status0)
-    x, r, _, it, status = jax.lax.while_loop(cond, body, init)
+    n = x0.shape[0]
+    init = (x0, r0, jnp.zeros((n, n)), jnp.asarray(False), jnp.asarray(True),
+            jnp.asarray(1e-10), jnp.asarray(0), status0)
+    x, r, *_, it, status = jax.lax.while_loop(cond, body, init)
     status = jnp.where(status < 0, int(Status.MAX_ITERATIONS), status)
     # Floats, not ints: custom_root's tangent rule needs differentiable-typed aux outputs.
     info = {"status": status.astype(float), "iterations": it.astype(float)}

@@ -545,6 +545,11 @@ def fit_stiffness(
     Bounded trust-region least squares on the residuals (deg, mm, 0.1 x N) with their exact
     Jacobian from the implicit derivatives of every frame; each evaluation warm-starts from
     the last. Returns the fitted k, the fitted squat and RMSE / Pearson per channel.
+
+    Raises
+    ------
+    LigError
+        When a ligament to fit is slack in every frame (its k cannot change the squat).
     """
     flex = data["flexion_deg"].to_numpy()
     plist = parameter_set(model)
@@ -568,6 +573,10 @@ def fit_stiffness(
             cache[key] = solve(k)
         return cache[key]
 
+    inert = [g for g, column in zip(ligaments, rj(k0)[1].T, strict=True) if not column.any()]
+    if inert:  # slack all squat long: its k moves nothing, the fit cannot see it
+        raise LigError(f"ligaments: must carry load somewhere in the squat to be fitted; got "
+                       f"{', '.join(inert)} slack in every frame (variant {variant!r})")
     sol = least_squares(lambda k: rj(k)[0], k0, jac=lambda k: rj(k)[1],
                         bounds=(k0 * bounds_factor[0], k0 * bounds_factor[1]),
                         x_scale=k0, xtol=1e-9, ftol=1e-10, gtol=1e-10)
