@@ -170,7 +170,9 @@ def test_fit_command_recovers_synthetic_stiffnesses(models, tmp_path):
         assert summary["k_nominal_N"][lig] == TABLE3["balanced"][lig][1]
     assert summary["data_synthetic"] is True
     fitted = {r["quantity"]: r for r in summary["validation_fitted"]}
+    nominal = {r["quantity"]: r for r in summary["validation_nominal"]}
     assert fitted["ie_deg"]["rmse"] < 1e-3
+    assert nominal["ie_deg"]["rmse"] > fitted["ie_deg"]["rmse"]
     assert (out / "validation.csv").read_text().startswith("# data: SYNTHETIC")
     assert (out / "fitted_squat.csv").read_text().startswith("# data: SYNTHETIC")
 

@@ -53,15 +53,13 @@ def _fit(args: argparse.Namespace) -> int:
     synthetic = bool(data["synthetic"].iloc[0])
     model = K.load_variant(args.variant)
     fit = K.fit_stiffness(model, data, ligaments, variant=f"{args.variant}-fit")
-    nominal = K.validation_table(K.squat(model, data["flexion_deg"], variant=args.variant),
-                                 data)
     summary = {
         "study": "knee-tka", "variant": args.variant, "data": str(args.data),
         "data_synthetic": synthetic, "frames": len(data),
         "k_N": fit["k"], "k_se_N": fit["k_se"],
         "k_nominal_N": {g: K.ligament_stiffness(model, g) for g in ligaments},
         "validation_fitted": fit["validation"].to_dict(orient="records"),
-        "validation_nominal": nominal.to_dict(orient="records"),
+        "validation_nominal": fit["nominal_validation"].to_dict(orient="records"),
     }
     args.out.mkdir(parents=True, exist_ok=True)
     label = "# data: SYNTHETIC (generated, not measured)\n" if synthetic else ""

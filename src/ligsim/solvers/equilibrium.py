@@ -130,7 +130,7 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0):
     q, params = state_of(x)
     lengths = _lengths(structure, params, q)
     reactions = jnp.zeros(0)
-    if structure.prescribed:  # the free coordinates' generalized forces are the residual
+    if structure.prescribed:  # only prescribed coordinates have reactions
         total = _generalized_forces(structure, params, q, load_values, slack)
         reactions = -total[jnp.asarray(structure.prescribed, int)]
     return {

@@ -544,7 +544,8 @@ def fit_stiffness(
 
     Bounded trust-region least squares on the residuals (deg, mm, 0.1 x N) with their exact
     Jacobian from the implicit derivatives of every frame; each evaluation warm-starts from
-    the last. Returns the fitted k, the fitted squat and RMSE / Pearson per channel.
+    the last. Returns the fitted k and their standard errors, the fitted squat, and RMSE /
+    Pearson per channel for the fitted and the nominal k.
 
     Raises
     ------
@@ -574,6 +575,7 @@ def fit_stiffness(
         return cache[key]
 
     inert = [g for g, column in zip(ligaments, rj(k0)[1].T, strict=True) if not column.any()]
+    start = state["result"]  # the squat at the nominal k
     if inert:  # slack all squat long: its k moves nothing, the fit cannot see it
         raise LigError(f"ligaments: must carry load somewhere in the squat to be fitted; got "
                        f"{', '.join(inert)} slack in every frame (variant {variant!r})")
@@ -587,7 +589,8 @@ def fit_stiffness(
     cov = (r @ r / dof) * np.linalg.pinv(jac.T @ jac)   # Gauss-Newton covariance, N^2
     return {"k": {g: float(v) for g, v in zip(ligaments, sol.x, strict=True)},
             "k_se": {g: float(np.sqrt(cov[i, i])) for i, g in enumerate(ligaments)},
-            "squat": fitted, "validation": validation_table(fitted, data), "result": sol}
+            "squat": fitted, "validation": validation_table(fitted, data),
+            "nominal_validation": validation_table(start, data), "result": sol}
 
 
 def _theta(plist, cols, values):
@@ -744,8 +747,7 @@ def run_study(frames: int = FRAMES, variants: tuple[str, ...] = tuple(VARIANTS),
     if fit and "balanced" in models:
         data = synthetic_measurements(models["balanced"], flex)
         fitted = fit_stiffness(models["balanced"], data, variant="balanced-fit")
-        out["fit"] = {"data": data, **fitted,
-                      "nominal_validation": validation_table(squats["balanced"], data)}
+        out["fit"] = {"data": data, **fitted}
         out["timing_s"]["fit"] = time.perf_counter() - t_sens
     out["timing_s"]["total"] = time.perf_counter() - t0
     return out
