@@ -157,13 +157,15 @@ def newton_solve(
         return (it < options.max_iter) & (status < 0)
 
     def body(state):
-        x, r, jac, fresh, easy, damping, it, status = state
-        # fresh: jac is the tangent at x; easy: linearize at the trial (no backtracking yet).
-        # Under vmap the loop carries these per condition (frozen once a condition is done),
-        # so the batch agrees on them here, where lax.cond branches on them.
+        x, r, jac, easy, damping, it, status = state
+        # easy: no condition has backtracked yet, so each iteration linearizes at its trial
+        # and, after the first, jac is the tangent at x. Under vmap the loop carries the flag
+        # per condition (frozen once a condition is done), so the batch agrees on it here,
+        # where lax.cond branches on it.
         settled = status >= 0
-        fresh, easy = every(fresh | settled), every(easy | settled)
-        jac = jax.lax.cond(fresh, lambda: jac, lambda: linear(x)[1])
+        easy = every(easy | settled)
+        jac = jax.lax.cond(easy & every((it > 0) | settled), lambda: jac,
+                           lambda: linear(x)[1])
         scale = jnp.maximum(jnp.linalg.norm(jac, axis=0), 1e-12)
         d = _step(jac, r, damping, scale)
         # Clip so no coordinate moves more than its step limit.
@@ -198,15 +200,14 @@ def newton_solve(
                       jnp.where(damping >= 1e10, int(Status.STALLED), -1)),
         )
         easy = easy & (whole | (status >= 0))  # once a condition backtracks, for good
-        return (x_new, r_new, jnp.where(whole, jac_t, jac), easy, easy, damping, it + 1,
-                status)
+        return x_new, r_new, jnp.where(whole, jac_t, jac), easy, damping, it + 1, status
 
     r0 = scaled(x0)
     status0 = jnp.where(done(r0), int(Status.CONVERGED),
                         jnp.where(jnp.all(jnp.isfinite(r0)), -1, int(Status.NOT_FINITE)))
     n = x0.shape[0]
-    init = (x0, r0, jnp.zeros((n, n)), jnp.asarray(False), jnp.asarray(True),
-            jnp.asarray(1e-10), jnp.asarray(0), status0)
+    init = (x0, r0, jnp.zeros((n, n)), jnp.asarray(True), jnp.asarray(1e-10), jnp.asarray(0),
+            status0)
     x, r, *_, it, status = jax.lax.while_loop(cond, body, init)
     status = jnp.where(status < 0, int(Status.MAX_ITERATIONS), status)
     # Floats, not ints: custom_root's tangent rule needs differentiable-typed aux outputs.
