@@ -5,9 +5,11 @@ import pytest
 
 pytest.importorskip("plotly")
 
+import xarray as xr
+
 import ligsim
 from ligsim.viewer.frames import from_poses
-from ligsim.viewer.studies import ADAPTERS, write_study_view
+from ligsim.viewer.studies import ADAPTERS, envelope_samples, write_study_view
 
 
 def test_ankle_torque_view_shows_the_sweep_forces(tmp_path):
@@ -41,6 +43,7 @@ def test_stage_runs_become_one_view_with_the_stage_in_each_label():
 def test_a_study_without_results_or_adapter_gets_no_view(tmp_path):
     assert write_study_view("ankle-ser", {"summary": {}}, tmp_path) is None
     assert write_study_view("ankle-ser-sobol", {}, tmp_path) is None
+    assert write_study_view("no-such-study", {"model": None}, tmp_path) is None
     assert not (tmp_path / "view.html").exists()
 
 
@@ -51,3 +54,27 @@ def test_poses_without_forces_show_the_forces_at_those_lengths():
     np.testing.assert_allclose(f.strain, out["strain"].values, atol=1e-12)
     np.testing.assert_allclose(f.force, out["force"].values, atol=1e-12)
     assert f.force[1, 0] > 0
+
+
+def test_a_sweep_view_shows_its_middle_and_the_two_ends_of_the_score():
+    model = ligsim.load_model("hinge-demo")
+    factor = np.array([[0.0, 10.0], [1.0, 11.0], [2.0, 12.0], [3.0, 13.0], [4.0, 14.0]])
+    q = np.radians(np.arange(15.0).reshape(5, 3, 1))   # (sample, frame, coordinate)
+    force = np.arange(15.0).reshape(5, 3, 1)
+    ds = xr.Dataset({"factor": (("sample", "parameter"), factor),
+                     "q": (("sample", "frame", "coordinate"), q),
+                     "force": (("sample", "frame", "element"), force)},
+                    coords={"parameter": ["a", "b"], "coordinate": list(model.coordinate_names),
+                            "element": list(model.element_names)})
+    score = np.array([5.0, -1.0, 0.0, 7.0, 2.0])
+    assert envelope_samples(factor, score, "s") == {"middle of the factors": 2,
+                                                    "lowest s": 1, "highest s": 3}
+    _, frames, color_by = ADAPTERS["knee-tka-sobol"](
+        {"model": model, "sweep": ds, "score": score, "score_name": "s"})
+    assert color_by == "strain" and len(frames.labels) == 9
+    assert frames.labels[3] == "sample=1 (lowest s: a 1, b 11) · frame=0"
+    np.testing.assert_array_equal(frames.q[3:6], q[1])
+    np.testing.assert_array_equal(frames.force[6:], force[3])
+    # Strains are those of the drawn paths at the model's slack lengths.
+    out = ligsim.evaluate_poses(model, q[3])
+    np.testing.assert_allclose(frames.strain[6:], out["strain"].values, atol=1e-12)

@@ -25,6 +25,7 @@ from typing import Any
 import yaml
 
 from ligsim.injury import stage_axis
+from ligsim.io.yaml_model import load_model
 from ligsim.studies.ankle_ser import STAGES
 from ligsim.studies.result import StudyResult
 from ligsim.sweeps import SweepSpec, sweep
@@ -87,6 +88,7 @@ def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
     dpttl = sobol_indices(ds.sel(stage=[s for s in STAGES if "dPTTL" not in STAGES[s]]),
                           "force", channels=["dPTTL"], summaries=("peak",))
     table = _combine(mcs, dpttl)
+    last = list(STAGES)[-1]
     unconverged = int((~ds["converged"]).sum())
     summary = {"study": "ankle-ser-sobol", "n_base": n, "samples": int(ds.sizes["sample"]),
                "conditions": int(ds["converged"].size), "unconverged": unconverged,
@@ -97,7 +99,11 @@ def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
         datasets={"sweep": ds},
         provenance={"ankle-ser": "bundled model", "stiffness spread": f"ASSUMPTION: "
                     f"log-normal factors, sigma {SIGMA}"},
-        details={"medial_clear_space": mcs, "dPTTL": dpttl, "sigma": SIGMA})
+        details={"medial_clear_space": mcs, "dPTTL": dpttl, "sigma": SIGMA},
+        scene={"model": load_model("ankle-ser"), "sweep": ds,
+               "score_name": f"peak medial clear space at {last}",
+               "score": ds["measure"].sel(channel="medial_clear_space", stage=last)
+                                     .max("frame").values})
 
 
 def _combine(*tables):

@@ -67,6 +67,8 @@ class KneeSquatSobol:
         names = [p.name for p in plist]
         n = len(next(iter(values.values())))
         kin = np.full((n, FLEXION_DEG.size, len(DOFS)), np.nan)
+        q = np.full((n, FLEXION_DEG.size, len(model.coordinate_names)), np.nan)
+        force = np.full((n, FLEXION_DEG.size, len(model.element_names)), np.nan)
         converged = np.zeros(n, bool)
         for i in range(n):
             theta = _theta(model, names, {k: float(v[i]) for k, v in values.items()})
@@ -76,10 +78,15 @@ class KneeSquatSobol:
                 continue
             k = r.kinematics()
             kin[i] = np.stack([k[d] for d in DOFS], axis=1)
+            q[i], force[i] = r.out["q"], r.out["force"]
             converged[i] = True
         return xr.Dataset({"kinematics": (("sample", "frame", "dof"), kin),
+                           "q": (("sample", "frame", "coordinate"), q),
+                           "force": (("sample", "frame", "element"), force),
                            "converged": ("sample", converged)},
-                          coords={"dof": list(DOFS)})
+                          coords={"dof": list(DOFS),
+                                  "coordinate": list(model.coordinate_names),
+                                  "element": list(model.element_names)})
 
 
 def _nominal():
@@ -135,7 +142,9 @@ def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
         provenance={"knee-tka-balanced": "bundled model (specimen 1)",
                     "factor ranges": "seed 001 Table 5 (k, specimen 1) and +-3.2 deg "
                                      "implant rotation, uniform"},
-        details={"factors": FACTORS})
+        details={"factors": FACTORS},
+        scene={"model": _nominal()[0], "sweep": ds, "score_name": "mean IE rotation",
+               "score": ds["kinematics"].sel(dof="ie_deg").mean("frame").values})
 
 
 def _top(table) -> dict[str, str]:

@@ -142,11 +142,12 @@ def _require(ds: xr.Dataset, names: Sequence[str], where: str) -> None:
 def from_dataset(model: Model, ds: xr.Dataset, *, where: str = "results") -> ViewFrames:
     """The frames of a ``run_protocol`` Dataset: every condition × frame, in order.
 
-    Reads the variables ``q`` (…, coordinate), ``strain``, ``force`` and, when present,
+    Reads the variables ``q`` (…, coordinate), ``force`` and, when present, ``strain``,
     ``length`` (…, element) and ``measure`` (…, channel) by name; every other dimension
-    (condition axes, ``frame``) is a frame of the view.
+    (condition axes, ``frame``) is a frame of the view. Absent lengths and strains are
+    those of the drawn paths (the model's slack lengths), as a sweep's store has none.
     """
-    _require(ds, ("q", "strain", "force"), where)
+    _require(ds, ("q", "force"), where)
     q_da = ds["q"].sel(coordinate=list(model.coordinate_names))
     frame_dims = [str(d) for d in q_da.dims if d not in _ITEM_DIMS]
     stacked = q_da.stack(view=frame_dims).transpose("view", "coordinate")
@@ -157,8 +158,10 @@ def from_dataset(model: Model, ds: xr.Dataset, *, where: str = "results") -> Vie
         da = ds[name].sel(element=list(model.element_names))
         return np.asarray(da.stack(view=frame_dims).transpose("view", "element").values, float)
 
-    strain, force = per_element("strain"), per_element("force")
-    length = per_element("length") if "length" in ds else _element_values(model, q)["length"]
+    drawn = _element_values(model, q) if not {"length", "strain"} <= set(ds) else {}
+    length = per_element("length") if "length" in ds else drawn["length"]
+    strain = per_element("strain") if "strain" in ds else drawn["strain"]
+    force = per_element("force")
     channels = _coordinate_channels(model, q)
     if "measure" in ds and ds.sizes.get("channel", 0):
         units = dict(zip(model.structure.measure_channels, model.structure.measure_units,

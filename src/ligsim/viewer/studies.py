@@ -13,11 +13,12 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from ligsim.model.model import Model
 from ligsim.viewer.frames import ViewFrames, from_dataset, from_poses
 
-__all__ = ["ADAPTERS", "write_study_view"]
+__all__ = ["ADAPTERS", "envelope_samples", "write_study_view"]
 
 
 def _ankle_torque(result: dict[str, Any]) -> tuple[Model, ViewFrames, str]:
@@ -72,9 +73,50 @@ def _ankle_ser(result: dict[str, Any]) -> tuple[Model, ViewFrames, str] | None:
     return model, from_dataset(model, ds), "strain"
 
 
+def envelope_samples(factor: NDArray[np.float64], score: NDArray[np.float64],
+                     what: str) -> dict[str, int]:
+    """Three samples of a sweep to show: its middle and the two ends of ``score``.
+
+    The middle is the sample nearest the mean of the sampled factors in z-scores (factor
+    minus its mean, over its standard deviation); the ends are the samples with the lowest
+    and highest ``score`` (one value per sample, e.g. an output's mean over the frames).
+
+    Returns
+    -------
+    dict
+        Label (e.g. ``"lowest <what>"``) -> sample index, in display order.
+    """
+    factor = np.asarray(factor, float)
+    spread = factor.std(axis=0)
+    z = (factor - factor.mean(axis=0)) / np.where(spread > 0, spread, 1.0)
+    return {"middle of the factors": int(np.argmin((z ** 2).sum(axis=1))),
+            f"lowest {what}": int(np.nanargmin(score)),
+            f"highest {what}": int(np.nanargmax(score))}
+
+
+def _sweep(scene: dict[str, Any]) -> tuple[Model, ViewFrames, str]:
+    """A sweep's envelope: the samples :func:`envelope_samples` picks, every frame of each.
+
+    ``scene``: ``model``, ``sweep`` (the store: ``q``, ``force``, ``factor`` by sample),
+    ``score`` (values per sample) and ``score_name``.
+    """
+    model, ds = scene["model"], scene["sweep"]
+    picks = envelope_samples(ds["factor"].values, np.asarray(scene["score"]),
+                             scene["score_name"])
+    factors = ds["factor"].values
+    names = [str(p) for p in ds["parameter"].values]
+    labels = [f"{i} ({what}: "
+              + ", ".join(f"{n} {v:.3g}" for n, v in zip(names, factors[i], strict=True)) + ")"
+              for what, i in picks.items()]
+    keep = [v for v in ("q", "force", "measure") if v in ds]
+    chosen = ds[keep].isel(sample=list(picks.values())).compute()
+    return model, from_dataset(model, chosen.assign_coords(sample=labels)), "strain"
+
+
 #: Study name -> adapter(result) -> (model, frames, colour variable) or None.
 ADAPTERS: dict[str, Callable[[Any], tuple[Model, ViewFrames, str] | None]] = {
-    "ankle-torque": _ankle_torque, "knee-tka": _knee_tka, "ankle-ser": _ankle_ser}
+    "ankle-torque": _ankle_torque, "knee-tka": _knee_tka, "ankle-ser": _ankle_ser,
+    "knee-tka-sobol": _sweep, "ankle-ser-sobol": _sweep}
 
 
 def write_study_view(name: str, result: Any, out_dir: str | Path) -> Path | None:
