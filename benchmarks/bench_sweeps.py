@@ -39,8 +39,8 @@ def _ser(tmp: Path) -> dict:
 
     protocol = tmp / "ser-protocol.yaml"
     protocol.write_text(yaml.safe_dump(protocol_document()))
-    doc = sweep_document(16, str(protocol))  # 96 samples x 4 stages
-    return {**doc, "method": "mc", "n": 128, "chunk": 32}
+    doc = sweep_document(16, str(protocol))
+    return {**doc, "method": "mc", "n": 1024, "chunk": 128}  # 4096 conditions, 8 chunks
 
 
 def _knee() -> dict:
@@ -105,6 +105,7 @@ def main() -> None:
     parser.add_argument("--skip-ser", action="store_true")
     parser.add_argument("--only-knee", action="store_true",
                         help="only the knee squat sweep (seed 001's Sobol factors, MC)")
+    parser.add_argument("--skip-knee", action="store_true")
     args = parser.parse_args()
     from dask.distributed import LocalCluster
 
@@ -120,10 +121,10 @@ def main() -> None:
                     None)]
         if not args.skip_ser:
             studies.append(("ankle-ser x lateral test, 4 stages (10 frames)", _ser(tmp),
-                            (32,), None))
+                            (128,), None))
         knee = ("knee-tka-balanced squat, seed 001's Sobol factors (16 frames; one squat "
                 "per condition)", _knee(), (16,), KneeSquatSobol())
-        studies = [knee] if args.only_knee else [*studies, knee]
+        studies = [knee] if args.only_knee else studies if args.skip_knee else [*studies, knee]
         print(f"machine: {os.cpu_count()} CPUs, load average "
               f"{', '.join(f'{x:.1f}' for x in os.getloadavg())}")
         for title, doc, chunks, evaluate in studies:

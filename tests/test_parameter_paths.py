@@ -16,7 +16,13 @@ import pytest
 import ligsim
 from ligsim._errors import ModelError
 from ligsim.analysis.sensitivity import batch_derivatives
-from ligsim.parameters import Parameter, apply_values, model_with_values, resolve_path
+from ligsim.parameters import (
+    Parameter,
+    apply_values,
+    model_with_values,
+    path_values,
+    resolve_path,
+)
 
 TIBIA_Y = "elements.lig.path.1.position[1]"
 
@@ -50,6 +56,27 @@ def test_offset_group_of_components_accumulates(model):
     jac = jax.jacfwd(lambda v: apply_values(model, [group], v)["point_position"])(
         np.array([0.0]))
     np.testing.assert_array_equal(np.asarray(jac)[1, :, 0], [1.0, 2.0, 0.0])
+
+
+def test_parameters_sharing_a_path_compose_in_order_in_every_form(model):
+    """A strength factor over every ligament and a group factor over some of them multiply."""
+    k = "elements.lig.law.stiffness"
+    strength = Parameter((k, "joints.knee.coordinates.flexion.stiffness.stiffness"),
+                         name="strength")
+    group = Parameter((k,), name="group")
+    shift = Parameter((k,), name="shift", combine="offset", reference=0.0)
+    own = float(model.si_value(k))
+    values = [1.5, 0.8, 10.0]
+    expect = own * 1.5 * 0.8 + 10.0
+    params = [strength, group, shift]
+    jax_params = apply_values(model, params, values)
+    index = model.element_names.index("lig")
+    assert float(jax_params["law_stiffness"][index]) == pytest.approx(expect, rel=1e-15)
+    assert float(path_values(model, params, values)[k]) == pytest.approx(expect, rel=1e-15)
+    assert float(model_with_values(model, params, values).si_value(k)) == \
+        pytest.approx(expect, rel=1e-15)
+    # A single path replaces what the parameters before it left.
+    assert float(path_values(model, [*params, Parameter(k)], [*values, 7.0])[k]) == 7.0
 
 
 def test_params_path_and_coordinate_value(model):

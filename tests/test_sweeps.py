@@ -20,7 +20,13 @@ from ligsim.io.yaml_protocol import load_protocol
 from ligsim.sweeps import SweepSpec, load_sweep, sweep
 from ligsim.sweeps.analytic import ISHIGAMI_INDICES, ishigami
 from ligsim.sweeps.sampling import sample
-from ligsim.sweeps.sobol import percentile_bands, sobol_figure, sobol_indices
+from ligsim.sweeps.sobol import (
+    is_converged,
+    percentile_bands,
+    sobol_convergence,
+    sobol_figure,
+    sobol_indices,
+)
 
 pytest.importorskip("zarr")
 SRC = str(Path(ligsim.__file__).parents[1])
@@ -274,6 +280,18 @@ def test_ishigami_sobol_indices_match_the_analytic_values(tmp_path):
     np.testing.assert_array_equal(again["S1_conf"], table["S1_conf"])  # seeded bootstrap
     fig = sobol_figure(table)
     assert len(fig.axes) == 3  # bars, heat map, colour bar
+
+
+def test_convergence_compares_with_an_independent_sweep_of_half_the_base_size(tmp_path):
+    """The store's first N/2 base rows are the design of base size N/2: same indices."""
+    full = sweep(_ishigami_spec(n=256, chunk=2048), tmp_path / "full.zarr", evaluate=ishigami)
+    half = sweep(_ishigami_spec(n=128, chunk=2048), tmp_path / "half.zarr", evaluate=ishigami)
+    table = sobol_convergence(full, "y")
+    np.testing.assert_array_equal(table["ST_half"], sobol_indices(half, "y")["ST"])
+    np.testing.assert_array_equal(table[["S1", "ST"]], sobol_indices(full, "y")[["S1", "ST"]])
+    np.testing.assert_allclose(table["ST_change"], np.abs(table["ST"] - table["ST_half"]))
+    assert not is_converged(table)   # at N = 256 the half-widths exceed 0.05
+    assert is_converged(table.assign(ST_conf=0.0, ST_change=0.05))
 
 
 def test_percentile_bands_of_a_monte_carlo_sweep(tmp_path):

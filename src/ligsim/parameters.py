@@ -316,7 +316,10 @@ def model_with_values(model: Model, parameters: Sequence[Parameter], values: Any
     """A new model (single truth: spec, params and hash agree) with ``values`` (SI) set.
 
     A group's paths get the model's values times ``value / reference``; a component path
-    (``path[i]``) changes that component of its vector.
+    (``path[i]``) changes that component of its vector. Parameters that share a path
+    apply in order, as in :func:`apply_values`: a ``scale`` group multiplies and an
+    ``offset`` group shifts the value the earlier ones left; ``set`` and single paths
+    replace it.
 
     Raises
     ------
@@ -330,12 +333,12 @@ def model_with_values(model: Model, parameters: Sequence[Parameter], values: Any
             raise ModelError(f"{model.source}: {path}: a compiled-only parameter cannot be "
                              "written to a model document; use apply_values")
         base, component = _split(path)
+        current = np.array(changes.get(base, model.si_value(base)), dtype=float)
         if component:  # components of one vector accumulate
-            current = np.array(changes.get(base, model.si_value(base)), dtype=float)
             current[component] = rule(current[component])
             changes[base] = current
         else:
-            changes[base] = rule(np.asarray(model.si_value(base)))
+            changes[base] = rule(current)
 
     for p, v in zip(parameters, np.asarray(values, float), strict=True):
         if p.is_group and p.combine == "offset":
@@ -370,14 +373,15 @@ def path_values(model: Model, parameters: Sequence[Parameter],
     dict of str to ndarray
         ``{path: SI values}``, shape (n,) for scalar paths: ``parameters=`` or
         ``samples=`` of :func:`ligsim.run_protocol`. The same arithmetic as
-        :func:`model_with_values`, so a row gives that model's values bit for bit.
+        :func:`model_with_values` (parameters sharing a path compose in order), so a row
+        gives that model's values bit for bit.
     """
     out: dict[str, NDArray[np.float64]] = {}
     for p, v in zip(parameters, values, strict=True):
         v = np.asarray(v, dtype=float)
         weights = p.weights or (1.0,) * len(p.paths)
         for path, w in zip(p.paths, weights, strict=True):
-            own = np.asarray(model.si_value(path))
+            own = out.get(path, np.asarray(model.si_value(path)))  # after earlier parameters
             if not p.is_group:
                 out[path] = v
             elif p.combine == "offset":

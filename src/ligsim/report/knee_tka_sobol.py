@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from ligsim.report.sobol import convergence
 from ligsim.studies.result import StudyResult
 
 __all__ = ["markdown"]
@@ -26,9 +27,8 @@ def markdown(result: StudyResult) -> str:
         f"Saltelli base size N = {summary['n_base']} ({summary['samples']} squats of "
         f"{summary['frames']} frames, {summary['unconverged']} unconverged). N is the "
         "smallest power of two that keeps `ligsim reproduce all` within CI's budget; grow "
-        "it with `--n`. Convergence: the largest 95 % bootstrap half-width of a total index "
-        f"is {summary['max_ci_halfwidth_ST']:.2f}; at this N the indices rank the factors "
-        "at best and are not converged values (S1 or ST outside [0, 1] is sampling noise).",
+        "it with `--n`. " + convergence(result) + " S1 or ST outside [0, 1] is sampling "
+        "noise.",
         "",
         "Factor with the largest total index, per DOF (squat mean): "
         + ", ".join(f"{dof} {top}" for dof, top in summary["top_factor_by_dof"].items())
@@ -36,10 +36,11 @@ def markdown(result: StudyResult) -> str:
         "than the stiffness error; in this knee the collaterals act as near-length "
         "constraints (see the knee-tka report's diagnosis), which favours the implant.",
         "",
-        "| DOF (squat mean) | factor | S1 | ±95% | ST | ±95% |",
-        "|---|---|---|---|---|---|",
+        "| DOF (squat mean) | factor | S1 | ±95% | ST | ±95% | ST at N/2 |",
+        "|---|---|---|---|---|---|---|",
     ]
     for _, r in table.iterrows():
         lines.append(f"| {r['dof']} | {r['parameter']} | {r['S1']:.2f} | "
-                     f"{r['S1_conf']:.2f} | {r['ST']:.2f} | {r['ST_conf']:.2f} |")
+                     f"{r['S1_conf']:.2f} | {r['ST']:.2f} | {r['ST_conf']:.2f} | "
+                     f"{r['ST_half']:.2f} |")
     return "\n".join(lines) + "\n"

@@ -1,16 +1,25 @@
-"""Seed 000 as a global analysis: stiffness uncertainty to medial clear space and dPTTL.
+"""Seed 000 as a global analysis: stiffness and strength uncertainty to MCS and dPTTL.
 
 The bundled ``ankle-ser`` model, [S0]'s lateral translation test at neutral flexion (45 N
 axial preload, then 30 N lateral force on the talus), every injury stage of
 :data:`ligsim.studies.ankle_ser.STAGES` as a condition axis (removed ligaments at zero
-stiffness), and a Saltelli sweep over four relative stiffness factors, one per ligament
-group. Sobol S1/ST of the medial clear space and of the dPTTL tension, per stage.
+stiffness), and a Saltelli sweep over relative factors on the quantities [S0] identifies
+("the joint stiffness of talocrural and subtalar joints as well as the ligament strength
+coefficient", its supplementary caption), plus one factor per ligament group:
+
+- ``talocrural_stiffness``, ``subtalar_stiffness``: every FDK stiffness of that joint
+  (:data:`ligsim.studies.ankle_ser.JOINT_DOFS`) scaled together;
+- ``ligament_strength``: the ligament strength coefficient, which scales every ligament's
+  stiffness (the model's rule; it is not a rupture threshold: [S0]'s model, like this one,
+  tears ligaments by removing them, not by a failure force);
+- ``deep_deltoid`` ... ``syndesmosis``: the stiffness of one ligament group's bundles.
+
+Sobol S1/ST of the medial clear space and of the dPTTL tension, per stage, and how far
+they moved from N/2 to N (:func:`ligsim.sweeps.sobol.sobol_convergence`).
 
 The factors' spread is an ASSUMPTION (log-normal, sigma 0.25: a coefficient of variation
 of about 25 %, the order of the between-specimen scatter of ligament stiffness; no
-published distribution for these groups was transcribed). The ligament-strength part of
-the issue (rupture thresholds) is not sampled: the model has no strength parameter that
-acts in a single protocol run.
+published distribution of these quantities was transcribed).
 
 References
 ----------
@@ -26,20 +35,34 @@ import yaml
 
 from ligsim.injury import stage_axis
 from ligsim.io.yaml_model import load_model
-from ligsim.studies.ankle_ser import STAGES
+from ligsim.model.model import Model
+from ligsim.studies.ankle_ser import JOINT_DOFS, STAGES
 from ligsim.studies.result import StudyResult
 from ligsim.sweeps import SweepSpec, sweep
-from ligsim.sweeps.sobol import sobol_indices
+from ligsim.sweeps.sobol import CONVERGED_WITHIN, is_converged, sobol_convergence
 
-__all__ = ["DEFAULT_N", "GROUPS", "protocol_document", "reproduce", "sweep_document"]
+__all__ = ["DEFAULT_N", "GROUPS", "factor_paths", "protocol_document", "reproduce",
+           "sweep_document"]
 
-#: Saltelli base size N of ``ligsim reproduce`` (``--n`` grows it): the smallest power of
-#: two whose run stays within CI's budget; its indices are indicative only (see report).
-DEFAULT_N = 8
+#: Saltelli base size N of ``ligsim reproduce`` (``--n`` grows it), by a rule fixed before
+#: measuring: the largest power of two whose ``ligsim reproduce ankle-ser-sobol --n N``
+#: takes at most 60 s on two cores with the compile cache warm (measured, session 6:
+#: N = 512 in 39 s, N = 1024 in 66 s). The report says whether the indices converged.
+DEFAULT_N = 512
 #: Ligament groups whose stiffness share one factor.
 GROUPS = {"deep_deltoid": ["dPTTL"], "superficial_deltoid": ["TNL", "TSL", "TCL", "sPTTL"],
           "lateral": ["ATFL", "CFL", "PTFL"], "syndesmosis": ["ATiFL", "PTiFL", "IoL"]}
-SIGMA = 0.25  # ASSUMPTION: log-normal sigma of each stiffness factor
+SIGMA = 0.25  # ASSUMPTION: log-normal sigma of each factor
+
+
+def factor_paths(model: Model) -> dict[str, list[str]]:
+    """Factor name -> the model paths it scales (all relative, multiplying one another)."""
+    joints = {f"{joint}_stiffness": [f"joints.{joint}.coordinates.{c}.stiffness.stiffness"
+                                     for c in dofs] for joint, dofs in JOINT_DOFS.items()}
+    strength = [f"elements.{e}.law.stiffness" for e in model.element_names
+                if model.structure.element_kinds[model.element_names.index(e)] == "ligament"]
+    groups = {g: [f"elements.{e}.law.stiffness" for e in els] for g, els in GROUPS.items()}
+    return {**joints, "ligament_strength": strength, **groups}
 
 
 def protocol_document() -> dict[str, Any]:
@@ -57,14 +80,13 @@ def protocol_document() -> dict[str, Any]:
 
 
 def sweep_document(n: int, protocol: str) -> dict[str, Any]:
-    """The Saltelli sweep over the groups' relative stiffness."""
+    """The Saltelli sweep over :func:`factor_paths`, each a relative log-normal factor."""
     return {"name": "ankle-ser-sobol", "model": "ankle-ser", "protocol": protocol,
-            "method": "saltelli", "n": n, "seed": 0, "chunk": 64,
-            "parameters": [{"name": g, "group": [f"elements.{e}.law.stiffness" for e in els],
-                            "relative": True,
+            "method": "saltelli", "n": n, "seed": 0, "chunk": 256,
+            "parameters": [{"name": name, "group": paths, "relative": True,
                             "distribution": {"dist": "lognormal", "median": 1.0,
                                              "sigma": SIGMA}}
-                           for g, els in GROUPS.items()]}
+                           for name, paths in factor_paths(load_model("ankle-ser")).items()]}
 
 
 def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
@@ -83,23 +105,26 @@ def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
     ds = sweep(spec, out_dir / "sweep.zarr",
                progress=lambda d, t, s: stage(f"chunk {d}/{t}, {s}"))
     stage("Sobol indices")
-    mcs = sobol_indices(ds, "measure", channels=["medial_clear_space"],
-                        summaries=("peak", "range"))
-    dpttl = sobol_indices(ds.sel(stage=[s for s in STAGES if "dPTTL" not in STAGES[s]]),
-                          "force", channels=["dPTTL"], summaries=("peak",))
+    mcs = sobol_convergence(ds, "measure", channels=["medial_clear_space"],
+                            summaries=("peak", "range"))
+    dpttl = sobol_convergence(ds.sel(stage=[s for s in STAGES if "dPTTL" not in STAGES[s]]),
+                              "force", channels=["dPTTL"], summaries=("peak",))
     table = _combine(mcs, dpttl)
     last = list(STAGES)[-1]
     unconverged = int((~ds["converged"]).sum())
     summary = {"study": "ankle-ser-sobol", "n_base": n, "samples": int(ds.sizes["sample"]),
                "conditions": int(ds["converged"].size), "unconverged": unconverged,
                "max_ci_halfwidth_ST": float(table["ST_conf"].max()),
+               "max_ST_change_half_to_full": float(table["ST_change"].max()),
+               "converged": is_converged(table, CONVERGED_WITHIN),
                "top_factor_mcs_range": _top(mcs, "range")}
     return StudyResult(
         name="ankle-ser-sobol", summary=summary, tables={"sobol_indices": table},
         datasets={"sweep": ds},
         provenance={"ankle-ser": "bundled model", "stiffness spread": f"ASSUMPTION: "
                     f"log-normal factors, sigma {SIGMA}"},
-        details={"medial_clear_space": mcs, "dPTTL": dpttl, "sigma": SIGMA},
+        details={"medial_clear_space": mcs, "dPTTL": dpttl, "sigma": SIGMA,
+                 "converged_within": CONVERGED_WITHIN},
         scene={"model": load_model("ankle-ser"), "sweep": ds,
                "score_name": f"peak medial clear space at {last}",
                "score": ds["measure"].sel(channel="medial_clear_space", stage=last)

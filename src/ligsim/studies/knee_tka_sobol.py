@@ -117,7 +117,7 @@ def sweep_document(n: int) -> dict[str, Any]:
 def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
     """Run the sweep into ``out_dir/sweep.zarr`` (with its ``sweep.yaml``); Sobol indices."""
     from ligsim.sweeps import SweepSpec, sweep
-    from ligsim.sweeps.sobol import sobol_indices
+    from ligsim.sweeps.sobol import CONVERGED_WITHIN, is_converged, sobol_convergence
 
     out_dir = Path(out_dir)
     doc = sweep_document(n)
@@ -131,10 +131,12 @@ def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
         raise ConvergenceError(f"knee-tka-sobol: {unconverged} of {spec.n_samples} squats "
                                f"did not converge; no Sobol indices computed")
     stage("Sobol indices")
-    table = sobol_indices(ds, "kinematics", summaries=("mean",))
+    table = sobol_convergence(ds, "kinematics", summaries=("mean",))
     summary = {"study": "knee-tka-sobol", "n_base": n, "samples": int(ds.sizes["sample"]),
                "frames": int(FLEXION_DEG.size), "unconverged": unconverged,
                "max_ci_halfwidth_ST": float(table["ST_conf"].max()),
+               "max_ST_change_half_to_full": float(table["ST_change"].max()),
+               "converged": is_converged(table, CONVERGED_WITHIN),
                "top_factor_by_dof": _top(table)}
     return StudyResult(
         name="knee-tka-sobol", summary=summary, tables={"sobol_indices": table},
@@ -142,7 +144,7 @@ def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
         provenance={"knee-tka-balanced": "bundled model (specimen 1)",
                     "factor ranges": "seed 001 Table 5 (k, specimen 1) and +-3.2 deg "
                                      "implant rotation, uniform"},
-        details={"factors": FACTORS},
+        details={"factors": FACTORS, "converged_within": CONVERGED_WITHIN},
         scene={"model": _nominal()[0], "sweep": ds, "score_name": "mean IE rotation",
                "score": ds["kinematics"].sel(dof="ie_deg").mean("frame").values})
 

@@ -21,7 +21,8 @@ from ligsim._validate import format_problem
 from ligsim.sweeps.sampling import salib_problem
 from ligsim.sweeps.spec import SweepSpec
 
-__all__ = ["SUMMARIES", "percentile_bands", "sobol_figure", "sobol_indices", "summarise"]
+__all__ = ["CONVERGED_WITHIN", "SUMMARIES", "is_converged", "percentile_bands", "sobol_convergence",
+           "sobol_figure", "sobol_indices", "summarise"]
 
 #: Summaries over frames.
 SUMMARIES = ("mean", "peak", "range")
@@ -115,6 +116,36 @@ def sobol_indices(
     return pd.DataFrame(rows)
 
 
+#: Rule of "converged" indices, fixed before any run: every total index's 95 % bootstrap
+#: half-width and its change from N/2 to N at most this.
+CONVERGED_WITHIN = 0.05
+
+
+def sobol_convergence(ds: xr.Dataset, variable: str, **options) -> pd.DataFrame:
+    """:func:`sobol_indices` at the sweep's N and at N/2, side by side.
+
+    The first half of a Saltelli design's base rows (the first ``N/2 * (D + 2)`` samples)
+    is itself the design of base size N/2, so the same store gives both. Adds the columns
+    ``S1_half``, ``ST_half`` and ``ST_change`` (``|ST - ST_half|``); ``options`` as for
+    :func:`sobol_indices`. Indices are converged by :data:`CONVERGED_WITHIN` when every
+    ``ST_conf`` and every ``ST_change`` is at most it.
+    """
+    spec = _spec_of(ds)
+    if spec.n < 2:
+        raise InputError(format_problem(spec.source, "n", "convergence needs N >= 2 (it "
+                                        "compares N with N/2)", spec.n))
+    half = spec.n // 2 * (len(spec.parameters) + 2)
+    full = sobol_indices(ds, variable, **options)
+    part = sobol_indices(ds.isel(sample=slice(0, half)), variable, **options)
+    return full.assign(S1_half=part["S1"].values, ST_half=part["ST"].values,
+                       ST_change=np.abs(full["ST"].values - part["ST"].values))
+
+
+def is_converged(table: pd.DataFrame, within: float = CONVERGED_WITHIN) -> bool:
+    """Whether a :func:`sobol_convergence` table meets the rule (see there)."""
+    return bool((table["ST_conf"] <= within).all() and (table["ST_change"] <= within).all())
+
+
 def _unconverged(ds: xr.Dataset) -> xr.DataArray | None:
     return (~ds["converged"]).load() if "converged" in ds else None
 
@@ -161,7 +192,7 @@ def sobol_figure(table: pd.DataFrame, *, summary: str | None = None,
     summary = summary or str(table["summary"].iloc[0])
     t = table[table["summary"] == summary]
     fixed = {"variable", "summary", "parameter", "S1", "S1_conf", "ST", "ST_conf",
-             "unconverged"}
+             "unconverged", "S1_half", "ST_half", "ST_change"}
     keys = [c for c in t.columns if c not in fixed]
     row = row or (keys[-1] if keys else "variable")
     t = t.assign(output=t[keys].astype(str).agg(" ".join, axis=1) if keys else t["variable"])
