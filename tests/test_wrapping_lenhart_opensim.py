@@ -128,14 +128,14 @@ def compare(n_poses: int, seed: int = 0, tmp: Path | None = None) -> dict:
     corrections = jax.jit(jax.vmap(lambda q: wrap_corrections(s, p, q)))
     extra = _chunked(corrections, full)[:, order]
     # ligsim's own central difference flags a polyline count change inside the step.
+    # Every shifted pose (coordinate k, +STEP then -STEP) in one stream of chunks.
     batch = jax.jit(jax.vmap(lambda q: element_lengths(s, p, q)))
-    plus, minus = [], []
+    shifts = np.zeros((len(KNEE), 2, 1, full.shape[1]))
     for k in range(len(KNEE)):
-        dq = np.zeros_like(full)
-        dq[:, cols[k]] = STEP
-        plus.append(_chunked(batch, full + dq)[:, order])
-        minus.append(_chunked(batch, full - dq)[:, order])
-    own_fd = -(np.stack(plus, -1) - np.stack(minus, -1)) / (2 * STEP)
+        shifts[k, :, 0, cols[k]] = (STEP, -STEP)
+    shifted = _chunked(batch, (full + shifts).reshape(-1, full.shape[1]))
+    shifted = shifted.reshape(len(KNEE), 2, len(full), -1)[..., order]
+    own_fd = -np.moveaxis(shifted[:, 0] - shifted[:, 1], 0, -1) / (2 * STEP)
     ref_l = np.stack([ref.lengths(q) for q in poses])
     ref_fd = np.stack([ref.arms_fd(q) for q in poses])
     ref_cma = np.stack([ref.arms_reported(q) for q in poses])
@@ -184,6 +184,7 @@ def test_moment_arms_match_opensim_finite_differences(figures):
 
 def run_check(n_poses: int = 500) -> None:
     """Print the figures at ``n_poses`` poses (for the notes and BENCHMARKS.md)."""
+    ligsim.configure()  # the disk cache: a rerun does not compile again
     f = compare(n_poses)
     n = len(f["length_rel"])
     print(f"poses {n}: max length rel err {f['length_rel'].max():.3g}; max |-dL/dq - "
