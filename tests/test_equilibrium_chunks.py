@@ -37,3 +37,13 @@ def test_new_batch_sizes_reuse_the_compiled_chunks() -> None:
             assert int(eq.iterations[i]) == int(single.iterations[0])
     assert len(set(cached.values())) == 1  # 5, 7 and 6 compiled nothing new
     assert one.q.shape[0] == 1
+
+
+@pytest.mark.parametrize(("cpus", "expected"), [(1, 1), (2, 1), (3, 2), (16, 15)])
+def test_chunks_at_once_leave_one_xla_pool_thread_free(monkeypatch, cpus, expected):
+    # Two 4096-condition chunks on 2 CPUs deadlocked: each held one of XLA's two pool
+    # threads inside jaxlib's batched LU, waiting for parts no free thread could run.
+    from ligsim.solvers import equilibrium
+
+    monkeypatch.setattr(equilibrium, "_cpus", lambda: cpus)
+    assert equilibrium.concurrent_chunks() == expected

@@ -309,6 +309,19 @@ def _cpus() -> int:
         return os.cpu_count() or 1
 
 
+def concurrent_chunks() -> int:
+    """Chunks solved at once: one fewer than the CPUs (at least one).
+
+    XLA runs each chunk on its intra-op thread pool (one thread per CPU), and jaxlib's
+    batched LU splits a large batch over that same pool, then waits for the parts. As many
+    concurrent chunks as pool threads can each hold a thread while waiting for parts that no
+    thread is left to run: two 4096-condition chunks on 2 CPUs hung for good (both pool
+    threads blocked in ``ParallelBatchMap`` inside ``lapack_dgetrf``). One pool thread kept
+    free always runs the parts.
+    """
+    return max(1, _cpus() - 1)
+
+
 def chunk_plan(n: int, workers: int) -> list[tuple[int, int, int]]:
     """``(start, stop, size)`` of the chunks that solve ``n`` conditions on ``workers`` threads.
 
@@ -331,9 +344,10 @@ def _solve_sharded(structure: Structure, options: SolverOptions, params: Mapping
 
     Every chunk has one of :data:`CHUNK_SIZES` (a short one is padded by repeating its last
     condition), so batches of any size reuse the same few compiled programs. XLA releases
-    the GIL while it runs, so the chunks use every core. Padding cannot change a condition's
-    iterates: the batch shares only where Newton linearizes, not what it computes. A compile
-    longer than a second shows ``compiling <label> solver…`` on a terminal.
+    the GIL while it runs, so :func:`concurrent_chunks` chunks run at once. Padding cannot
+    change a condition's iterates: the batch shares only where Newton linearizes, not what
+    it computes. A compile longer than a second shows ``compiling <label> solver…`` on a
+    terminal.
     """
     n = conditions[0].shape[0]
     per = dict(per_condition) if per_condition else None
@@ -359,13 +373,13 @@ def _solve_sharded(structure: Structure, options: SolverOptions, params: Mapping
     with CompileNotice(label):
         done = {i: chunk(plan[i]) for i in sorted(first.values())}
     rest = [i for i in range(len(plan)) if i not in done]
-    if len(rest) > 1:
+    threads = min(concurrent_chunks(), len(rest))
+    if threads > 1:
         # Threads live for this call only (as before chunking): none outlives the solve.
-        with ThreadPoolExecutor(min(_cpus(), len(rest)), thread_name_prefix="ligsim-solve") \
-                as pool:
+        with ThreadPoolExecutor(threads, thread_name_prefix="ligsim-solve") as pool:
             done.update(zip(rest, pool.map(chunk, [plan[i] for i in rest]), strict=True))
-    elif rest:
-        done[rest[0]] = chunk(plan[rest[0]])
+    else:
+        done.update((i, chunk(plan[i])) for i in rest)
     parts = [done[i] for i in range(len(plan))]
     return {k: parts[0][k] if k == "slack" and per is None
             else np.concatenate([p[k] for p in parts]) for k in parts[0]}
