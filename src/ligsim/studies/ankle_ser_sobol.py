@@ -59,8 +59,9 @@ def factor_paths(model: Model) -> dict[str, list[str]]:
     """Factor name -> the model paths it scales (all relative, multiplying one another)."""
     joints = {f"{joint}_stiffness": [f"joints.{joint}.coordinates.{c}.stiffness.stiffness"
                                      for c in dofs] for joint, dofs in JOINT_DOFS.items()}
-    strength = [f"elements.{e}.law.stiffness" for e in model.element_names
-                if model.structure.element_kinds[model.element_names.index(e)] == "ligament"]
+    strength = [f"elements.{e}.law.stiffness" for e, kind in
+                zip(model.element_names, model.structure.element_kinds, strict=True)
+                if kind == "ligament"]
     groups = {g: [f"elements.{e}.law.stiffness" for e in els] for g, els in GROUPS.items()}
     return {**joints, "ligament_strength": strength, **groups}
 
@@ -79,14 +80,18 @@ def protocol_document() -> dict[str, Any]:
     }
 
 
-def sweep_document(n: int, protocol: str) -> dict[str, Any]:
-    """The Saltelli sweep over :func:`factor_paths`, each a relative log-normal factor."""
+def sweep_document(n: int, protocol: str, model: Model | None = None) -> dict[str, Any]:
+    """The Saltelli sweep over :func:`factor_paths`, each a relative log-normal factor.
+
+    ``model``: the ``ankle-ser`` model whose paths the factors scale (loaded when omitted).
+    """
+    model = model or load_model("ankle-ser")
     return {"name": "ankle-ser-sobol", "model": "ankle-ser", "protocol": protocol,
             "method": "saltelli", "n": n, "seed": 0, "chunk": 256,
             "parameters": [{"name": name, "group": paths, "relative": True,
                             "distribution": {"dist": "lognormal", "median": 1.0,
                                              "sigma": SIGMA}}
-                           for name, paths in factor_paths(load_model("ankle-ser")).items()]}
+                           for name, paths in factor_paths(model).items()]}
 
 
 def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
@@ -98,7 +103,8 @@ def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
     out_dir = Path(out_dir)
     protocol = out_dir / "protocol.yaml"
     protocol.write_text(yaml.safe_dump(protocol_document(), sort_keys=False))
-    doc = sweep_document(n, str(protocol))
+    model = load_model("ankle-ser")
+    doc = sweep_document(n, str(protocol), model)
     spec = SweepSpec.parse(doc, "reproduce ankle-ser-sobol")
     (out_dir / "sweep.yaml").write_text(yaml.safe_dump(doc, sort_keys=False))
     stage(f"solving {spec.n_samples} samples x {len(STAGES)} stages")
@@ -121,11 +127,11 @@ def reproduce(out_dir: Path, stage, n: int = DEFAULT_N) -> StudyResult:
     return StudyResult(
         name="ankle-ser-sobol", summary=summary, tables={"sobol_indices": table},
         datasets={"sweep": ds},
-        provenance={"ankle-ser": "bundled model", "stiffness spread": f"ASSUMPTION: "
+        provenance={"ankle-ser": "bundled model", "factor spread": f"ASSUMPTION: "
                     f"log-normal factors, sigma {SIGMA}"},
         details={"medial_clear_space": mcs, "dPTTL": dpttl, "sigma": SIGMA,
                  "converged_within": CONVERGED_WITHIN},
-        scene={"model": load_model("ankle-ser"), "sweep": ds,
+        scene={"model": model, "sweep": ds,
                "score_name": f"peak medial clear space at {last}",
                "score": ds["measure"].sel(channel="medial_clear_space", stage=last)
                                      .max("frame").values})

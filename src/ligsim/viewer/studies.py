@@ -101,9 +101,8 @@ def _sweep(scene: dict[str, Any]) -> tuple[Model, ViewFrames, str]:
     ``score`` (values per sample) and ``score_name``.
     """
     model, ds = scene["model"], scene["sweep"]
-    picks = envelope_samples(ds["factor"].values, np.asarray(scene["score"]),
-                             scene["score_name"])
     factors = ds["factor"].values
+    picks = envelope_samples(factors, np.asarray(scene["score"]), scene["score_name"])
     names = [str(p) for p in ds["parameter"].values]
     labels = [f"{i} ({what}: "
               + ", ".join(f"{n} {v:.3g}" for n, v in zip(names, factors[i], strict=True)) + ")"
