@@ -28,6 +28,7 @@ from _sections import write_section
 
 import ligsim
 from ligsim.model.kinematics import element_geometry, element_lengths
+from ligsim.model.wrap_paths import with_ellipsoid_discretization
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from test_wrapping_lenhart_opensim import (
@@ -48,7 +49,9 @@ def main() -> None:
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
     ref = OpenSimKnee(without_jam_contact(VENDOR, Path("/tmp/lenhart2015_nocontact.osim")))
-    model = ligsim.load_model("knee-lenhart2015")
+    # OpenSim's ellipsoid discretization, as the importer maps it (the bundled model's is
+    # smooth): the benchmark compares the same computation
+    model = with_ellipsoid_discretization(ligsim.load_model("knee-lenhart2015"), "opensim")
     s, p = model.structure, {k: jax.numpy.asarray(v) for k, v in model.params.items()}
     cols = [s.coordinate_names.index(n) for n in KNEE]
     poses = random_poses(ref.defaults(), args.poses, seed=1)

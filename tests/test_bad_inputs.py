@@ -235,7 +235,8 @@ CASES: dict[str, Case] = {
                                    "{out}"), 2,
                                   "ligsim: error: no_such_protocol.yaml: (file): is neither a "
                                   "file nor a bundled protocol (hinge-demo-sweep, "
-                                  "knee-tka-passive); got 'no_such_protocol.yaml'"),
+                                  "knee-lenhart2015-passive, knee-tka-passive); got "
+                                  "'no_such_protocol.yaml'"),
     # --- torque input streams
     "torque empty": _torque("torque_empty.csv", 2,
                             "ligsim: error: line 1: header: must be present; got no input"),

@@ -393,7 +393,8 @@ def test_bad_inputs_get_one_clear_line():
     v, f = grid_layer(0.006, 2)
     fs = face_set(v, f)
     with pytest.raises(ModelError, match=r"^elastic foundation: law: must be one of linear, "
-                                         r"nonlinear, nonlinear_series; got 'quadratic'$"):
+                                         r"nonlinear, nonlinear_series, linear_series; got "
+                                         r"'quadratic'$"):
         ef_contact(fs, "sphere", SPHERE, GROUND, sphere_above(1e-4), law="quadratic", **RAY)
     with pytest.raises(ModelError, match=r"^elastic foundation: target kind: nearest mode "
                                          r"needs one of mesh, sphere, plane, sdf; got 'torus'$"):

@@ -181,3 +181,22 @@ def test_limit_with_more_conditions_than_elements(hinge):
     np.testing.assert_allclose(np.degrees(ds["q"].sel(coordinate="theta")[:, -1]), 5.0,
                                atol=1e-7)
     assert ds.sizes["element"] == 1 and ds.sizes["trial"] == 3
+
+
+def test_protocol_tolerances_replace_the_default_unless_the_caller_gives_them():
+    """A protocol states its tolerances with their rule; an explicit argument wins."""
+    from ligsim.protocols.run import _tolerances
+    from ligsim.protocols.spec import ProtocolSpec
+
+    steps = [{"name": "load", "loads": {"torque": 1.0}}]
+    plain = ProtocolSpec.model_validate({"name": "p", "steps": steps})
+    loose = ProtocolSpec.model_validate({"name": "p", "steps": steps, "tolerances": {
+        "force": 0.1, "moment": 1e-3, "rule": "mesh contact jumps"}})
+    assert _tolerances(plain, None, None) == (1e-6, 1e-6)
+    assert _tolerances(loose, None, None) == (0.1, 1e-3)
+    assert _tolerances(loose, 1e-4, None) == (1e-4, 1e-3)
+    bundled = load_protocol("knee-lenhart2015-passive")
+    assert (bundled.tolerances.force, bundled.tolerances.moment) == (0.1, 1e-3)
+    with pytest.raises(ValueError, match=r"tolerances\.force"):
+        ProtocolSpec.model_validate({"name": "p", "steps": steps, "tolerances": {
+            "force": 0.0, "moment": 1e-3, "rule": "r"}})

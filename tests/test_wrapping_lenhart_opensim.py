@@ -21,7 +21,7 @@ import pytest
 
 import ligsim
 from ligsim.model.kinematics import element_geometry, element_lengths
-from ligsim.model.wrap_paths import wrap_corrections
+from ligsim.model.wrap_paths import with_ellipsoid_discretization, wrap_corrections
 
 osim = pytest.importorskip("opensim")
 
@@ -41,6 +41,12 @@ LIFT_HIGH = np.array([1.8, 0.3, 0.5, 0.007, -0.001, 0.01,
                       1.0, 0.1, 0.1, 0.005, 0.005, 0.005])
 STEP = 1e-6  # central-difference step, rad or m
 CHUNK = 50  # poses per compiled batch
+
+
+def as_imported(model):
+    """The bundled knee with OpenSim's ellipsoid discretization, as the importer maps it
+    (the bundled model wraps smoothly, for the solver)."""
+    return with_ellipsoid_discretization(model, "opensim")
 
 
 def without_jam_contact(path: Path, out: Path) -> Path:
@@ -111,7 +117,7 @@ def compare(n_poses: int, seed: int = 0, tmp: Path | None = None) -> dict:
     """Every figure of the comparison at ``n_poses`` random poses."""
     tmp = tmp or Path("/tmp")
     ref = OpenSimKnee(without_jam_contact(VENDOR, tmp / "lenhart2015_nocontact.osim"))
-    model = ligsim.load_model("knee-lenhart2015")
+    model = as_imported(ligsim.load_model("knee-lenhart2015"))
     s, p = model.structure, model.params
     order = [s.element_names.index(n) for n in ref.names]
     cols = [s.coordinate_names.index(n) for n in KNEE]
@@ -204,8 +210,14 @@ def test_export_round_trip_keeps_the_wrapped_lengths(tmp_path):
     from ligsim.io.osim import export_osim
 
     original = OpenSimKnee(without_jam_contact(VENDOR, tmp_path / "orig.osim"))
-    report = export_osim(ligsim.load_model("knee-lenhart2015"), tmp_path / "out.osim")
-    assert report.mapped["path wraps"] == 30 and not report.unmapped
+    model = as_imported(ligsim.load_model("knee-lenhart2015"))
+    report = export_osim(model, tmp_path / "out.osim")
+    assert report.mapped["path wraps"] == 30 and not report.lossy
+    # not written, and said so: the cartilage contacts and the muscle-tone cables
+    contacts = [f"contact {c}: not written (no contact export yet)" for c in ("tf_contact",
+                                                                            "pf_contact")]
+    assert all(c in report.unmapped for c in contacts)
+    assert all(u in contacts or re.match(r"element \w+_tone: ", u) for u in report.unmapped)
     exported = OpenSimKnee(tmp_path / "out.osim")
     order = [exported.names.index(n) for n in original.names]
     for q in random_poses(original.defaults(), 10, seed=3):

@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import yaml
 
+from ligsim._errors import InputError
 from ligsim.io.output import output_file
 from ligsim.io.yaml_model import bundled_models, load_model
 
@@ -29,6 +31,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     imp.add_argument("--force", action="store_true", help="overwrite an existing --out file")
     imp.add_argument("--keep-bodies", help="comma-separated bodies to keep (e.g. a knee out of "
                      "a whole-body model); elements and wraps on other bodies are dropped")
+    imp.add_argument("--geometry", action="append", metavar="DIR",
+                     help="a folder to look for contact mesh files in (after the file's own "
+                     "folder and its Geometry/); repeatable")
+    imp.add_argument("--substitute", action="append", metavar="NAME=FILE",
+                     help="read mesh FILE where the .osim names NAME (a stand-in; reported); "
+                     "repeatable")
     imp.set_defaults(handler=_import)
     exp = group.add_parser("export", help="export a model (bundled name or file) to OpenSim")
     exp.add_argument("model")
@@ -74,13 +82,26 @@ def _check(args: argparse.Namespace) -> int:
     return 0
 
 
+def _substitution(text: str) -> tuple[str, str]:
+    name, sep, file = text.partition("=")
+    if not (sep and name and file):
+        raise InputError(f"--substitute: must be NAME=FILE (a mesh file name of the .osim and "
+                         f"the file to read instead); got {text!r}")
+    return name, file
+
+
 def _import(args: argparse.Namespace) -> int:
+    from ligsim.io.mesh import read_meshes
     from ligsim.io.osim import import_osim
+    from ligsim.io.osim_contact import relative_mesh_files
     from ligsim.io.yaml_model import save_model
     from ligsim.model import Model
 
+    substitutes = dict(_substitution(s) for s in args.substitute or ())
+
     def read():
-        doc, report = import_osim(args.file)
+        doc, report = import_osim(args.file, geometry_dirs=tuple(args.geometry or ()),
+                                  mesh_substitutes=substitutes)
         if getattr(args, "keep_bodies", None):
             from ligsim.io.osim_import import keep_bodies
 
@@ -89,12 +110,16 @@ def _import(args: argparse.Namespace) -> int:
 
     if args.out is None:
         doc, report = read()
-        Model.from_spec(doc, source=args.file)
+        Model.from_spec(doc, meshes=read_meshes(doc, source=args.file), source=args.file)
         print(report)
         return 0
     with output_file(args.out, force=args.force) as partial:
         doc, report = read()
-        save_model(Model.from_spec(doc, source=args.file), partial, overwrite=True)
+        folder = Path(args.out).resolve().parent
+        doc = relative_mesh_files(doc, folder)  # mesh files relative to the written model
+        model = Model.from_spec(doc, meshes=read_meshes(doc, base_dir=folder,
+                                                        source=args.file), source=args.file)
+        save_model(model, partial, overwrite=True)
     print(report)
     print(f"wrote {args.out}")
     return 0

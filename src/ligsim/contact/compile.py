@@ -47,6 +47,7 @@ import numpy as np
 
 from ligsim._errors import ModelError
 from ligsim.contact.ef_pairs import compile_ef_pair, ef_pair_energy, ef_pair_outputs
+from ligsim.contact.elastic_foundation import layer_thickness
 from ligsim.contact.pairs import (
     point_energy,
     point_force_magnitude,
@@ -55,6 +56,7 @@ from ligsim.contact.pairs import (
     pressure_force_magnitude,
     relative_points,
 )
+from ligsim.contact.proximity import face_set, triangle_grid
 from ligsim.contact.surfaces import (
     MeshArrays,
     Node,
@@ -222,15 +224,76 @@ def _ef_surface(surface: dict, meshes: Mapping[str, MeshArrays], length_scale: f
                      f"or plane; got {kind!r}")
 
 
-def _ef_layer(layer: Mapping[str, Any] | None, length_scale: float) -> dict[str, Any] | None:
-    """A layer in SI: modulus force/length² → Pa, thickness length → m (ν as given)."""
+def _ef_layer(layer: Mapping[str, Any] | None, length_scale: float,
+              per_face: np.ndarray | None = None) -> dict[str, Any] | None:
+    """A layer in SI: modulus force/length² → Pa, thickness length → m (ν as given).
+
+    A layer measured to its bone (``per_face``) stands in its thinnest face's thickness;
+    the per-face values replace it in :func:`compile_ef_pair`.
+    """
     if layer is None:
         return None
-    out = dict(layer)
+    out = {k: v for k, v in layer.items() if k != "thickness_from"}
+    if per_face is not None:
+        out["thickness"] = float(np.min(per_face)) / length_scale
     for key, power in (("elastic_modulus", -2), ("thickness", 1)):
         if isinstance(out.get(key), int | float) and not isinstance(out.get(key), bool):
             out[key] = float(out[key]) * length_scale**power
     return out
+
+
+_THICKNESS_FROM = ("file", "min_thickness", "max_thickness")
+
+
+def _positive_length(d: Mapping[str, Any], key: str, length_scale: float, source: str,
+                     path: str) -> float:
+    value = d.get(key)
+    if isinstance(value, bool) or not (isinstance(value, int | float) and value > 0):
+        raise ModelError(f"{source}: {path}.{key}: must be a length > 0; got {value!r}")
+    return float(value) * length_scale
+
+
+def _thickness_from(layer: Mapping[str, Any] | None, mesh: Mapping[str, Any],
+                    meshes: Mapping[str, MeshArrays], length_scale: float, source: str,
+                    path: str) -> np.ndarray | None:
+    """Per-face thickness (m) of a layer measured to its bone mesh (``thickness_from``).
+
+    Smith 2018's ``use_variable_thickness`` as ``Smith2018ContactMesh`` computes it: along
+    each face's inward normal to the first bone triangle facing it; thinner than
+    ``min_thickness`` reads as ``min_thickness``, and so does a face with no bone within
+    ``max_thickness``.
+    """
+    back = (layer or {}).get("thickness_from")
+    if back is None:
+        return None
+    where = f"{path}.thickness_from"
+    if not isinstance(back, Mapping):
+        raise ModelError(f"{source}: {where}: must be a mapping {{file, min_thickness, "
+                         f"max_thickness}}; got {back!r}")
+    unknown = sorted(set(back) - set(_THICKNESS_FROM))
+    if unknown:
+        raise ModelError(f"{source}: {where}.{unknown[0]}: unknown field (one of "
+                         f"{', '.join(_THICKNESS_FROM)}); got {unknown[0]!r}")
+    if "thickness" in layer:  # type: ignore[operator]
+        raise ModelError(f"{source}: {path}: give thickness or thickness_from, not both; got "
+                         f"thickness {layer['thickness']!r}")  # type: ignore[index]
+    lo = _positive_length(back, "min_thickness", length_scale, source, where)
+    hi = _positive_length(back, "max_thickness", length_scale, source, where)
+    if hi <= lo:
+        raise ModelError(f"{source}: {where}.max_thickness: must exceed min_thickness; got "
+                         f"{back['max_thickness']!r}")
+    bone = _ef_surface({"type": "mesh", "file": back.get("file")}, meshes, length_scale,
+                       source, where)
+    grid = triangle_grid(bone["vertices"], bone["faces"], max_proximity=hi,
+                         what=f"{source}: {where}")
+    faces = face_set(mesh["vertices"], mesh["faces"], what=f"{source}: {path}")
+    return np.asarray(_measured_thickness(faces, grid, default=lo, min_thickness=lo,
+                                          max_thickness=hi))
+
+
+# one compiled program per mesh size, not one per operation (seconds per large mesh)
+_measured_thickness = jax.jit(layer_thickness,
+                              static_argnames=("default", "min_thickness", "max_thickness"))
 
 
 def _ef_pair(name: str, pair: Any, body_index: dict[str, int], length_scale: float,
@@ -241,17 +304,25 @@ def _ef_pair(name: str, pair: Any, body_index: dict[str, int], length_scale: flo
     if mesh_a["type"] != "mesh":
         raise ModelError(f"{source}: {path}.surface_a.type: method elastic_foundation casts "
                          f"from a mesh on body A; got {mesh_a['type']!r}")
+    surface_b = _ef_surface(pair.surface_b, meshes, length_scale, source, f"{path}.surface_b")
+    h_a = _thickness_from(pair.layer, mesh_a, meshes, length_scale, source, f"{path}.layer")
+    h_b = None
+    if (pair.target_layer or {}).get("thickness_from") is not None:
+        if surface_b["type"] != "mesh":
+            raise ModelError(f"{source}: {path}.target_layer.thickness_from: needs a mesh "
+                             f"surface_b; got type {surface_b['type']!r}")
+        h_b = _thickness_from(pair.target_layer, surface_b, meshes, length_scale, source,
+                              f"{path}.target_layer")
     options = dict(pair.options or {})
     for key in ("min_proximity", "max_proximity"):
         if isinstance(options.get(key), int | float) and not isinstance(options[key], bool):
             options[key] = float(options[key]) * length_scale
     return compile_ef_pair(
         name, (body_index[pair.body_a], body_index[pair.body_b]),
-        (mesh_a["vertices"], mesh_a["faces"]),
-        _ef_surface(pair.surface_b, meshes, length_scale, source, f"{path}.surface_b"),
-        layer=_ef_layer(pair.layer, length_scale) or {},
-        target_layer=_ef_layer(pair.target_layer, length_scale), options=options,
-        source=source)
+        (mesh_a["vertices"], mesh_a["faces"]), surface_b,
+        layer=_ef_layer(pair.layer, length_scale, h_a) or {},
+        target_layer=_ef_layer(pair.target_layer, length_scale, h_b), options=options,
+        thickness_per_face=h_a, target_thickness_per_face=h_b, source=source)
 
 
 def contact_parameter_locations(

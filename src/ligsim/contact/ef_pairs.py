@@ -65,6 +65,23 @@ def _material(layer: Mapping, target_layer: Mapping | None, law: str, layers: st
     return np.asarray(k), np.asarray(h)
 
 
+def _variable_material(layer: Mapping, target_layer: Mapping, layers: str, law: str,
+                       what: str) -> tuple[np.ndarray, str]:
+    """Modulus and law of two layers whose thicknesses are per face (Smith 2018).
+
+    The lumped model averages E and ν and adds the two thicknesses; the series model keeps
+    both moduli (``*_series`` laws). Either way the target's thickness is read at the hit
+    face at run time.
+    """
+    a, b = _layer(layer, f"{what}.layer"), _layer(target_layer, f"{what}.target_layer")
+    if layers == "lumped":
+        return np.asarray(lumped_layers(a, b)[0]), law
+    if layers != "series":
+        raise ModelError(f"{what}.layers: must be one of lumped, series; got {layers!r}")
+    return (np.asarray([foundation_modulus(a[0], a[1]), foundation_modulus(b[0], b[1])]),
+            f"{law}_series")
+
+
 def _target_params(surface: Mapping[str, Any], pre: str, proximity: str, max_p: float | None,
                    what: str) -> tuple[str, dict[str, np.ndarray]]:
     kind = surface.get("type")
@@ -88,7 +105,7 @@ def compile_ef_pair(
     name: str, bodies: tuple[int, int], mesh_a: tuple[Any, Any], surface_b: Mapping[str, Any],
     *, layer: Mapping[str, Any], target_layer: Mapping[str, Any] | None = None,
     options: Mapping[str, Any] | None = None, thickness_per_face: Any = None,
-    source: str = "<model>",
+    target_thickness_per_face: Any = None, source: str = "<model>",
 ) -> tuple[tuple, dict[str, np.ndarray]]:
     """Compile one EF pair (everything in SI) into a static entry and parameter arrays.
 
@@ -112,9 +129,15 @@ def compile_ef_pair(
         :func:`~ligsim.contact.elastic_foundation.ef_contact`), ``two_sided`` (OpenSim's
         mesh-on-mesh ``ElasticFoundationForce``: B's faces also carry springs against A and
         each side counts half; B must be a mesh). Defaults: ``lumped, linear, ray, 0, None, False``.
-    thickness_per_face : array, optional
+    thickness_per_face : array (n_a,), optional
         Per-face thickness of A's layer, m (e.g. from ``layer_thickness``); replaces
-        ``layer["thickness"]`` for a single layer.
+        ``layer["thickness"]``.
+    target_thickness_per_face : array (n_b,), optional
+        Per-face thickness of B's layer (a mesh target in ray mode), m; replaces
+        ``target_layer["thickness"]``. With either per-face thickness and a
+        ``target_layer``, the lumped model adds the two thicknesses and the series model
+        keeps both layers, the target's read at each ray's hit face (Smith 2018 with
+        ``use_variable_thickness``).
     """
     what = f"{source}: contacts.{name}"
     unknown = sorted(set(options or {}) - set(_OPTIONS))
@@ -131,16 +154,29 @@ def compile_ef_pair(
         raise ModelError(f"{what}.proximity: must be one of {', '.join(MODES)}; got "
                          f"{proximity!r}")
     pre = f"contact.{name}.ef."
-    k, h = _material(layer, target_layer, law, layers, what)
-    if law == "nonlinear" and np.ndim(k) == 1:
-        law = "nonlinear_series"
-    if thickness_per_face is not None:
-        if target_layer is not None:
-            raise ModelError(f"{what}.thickness_per_face: only for a single layer (no "
-                             f"target_layer); got both")
-        h = np.asarray(thickness_per_face, dtype=float)
     faces = face_set(vertices_a, faces_a, what=f"{what}.surface_a")
     params = {f"{pre}a.{f}": np.asarray(getattr(faces, f)) for f in _FACES}
+    variable = thickness_per_face is not None or target_thickness_per_face is not None
+    if variable and target_layer is not None:
+        if surface_b.get("type") != "mesh" or proximity != "ray" or two_sided:
+            raise ModelError(f"{what}.target_layer: per-face layer thicknesses on two layers "
+                             f"need a mesh surface_b, proximity ray and one side; got type "
+                             f"{surface_b.get('type')!r}, {proximity}, two_sided {two_sided}")
+        h = _per_face(thickness_per_face, _layer(layer, f"{what}.layer")[2], len(faces_a))
+        h_b = _per_face(target_thickness_per_face,
+                        _layer(target_layer, f"{what}.target_layer")[2],
+                        len(surface_b["faces"]))
+        k, law = _variable_material(layer, target_layer, layers, law, what)
+        params[f"{pre}target_thickness"] = h_b
+    else:
+        if target_thickness_per_face is not None:
+            raise ModelError(f"{what}.target_thickness_per_face: needs a target_layer; got "
+                             f"none")
+        k, h = _material(layer, target_layer, law, layers, what)
+        if law == "nonlinear" and np.ndim(k) == 1:
+            law = "nonlinear_series"
+        if thickness_per_face is not None:
+            h = np.asarray(thickness_per_face, dtype=float)
     params[f"{pre}modulus"], params[f"{pre}thickness"] = k, h
     kind, target = _target_params(surface_b, f"{pre}b.", proximity, max_proximity,
                                   f"{what}.surface_b")
@@ -158,6 +194,10 @@ def compile_ef_pair(
               float(min_proximity), None if max_proximity is None else float(max_proximity),
               bool(two_sided))
     return static, params
+
+
+def _per_face(values: Any, default: float, n: int) -> np.ndarray:
+    return np.full(n, default) if values is None else np.asarray(values, dtype=float)
 
 
 def _faces(params: Mapping[str, Array], pre: str) -> FaceSet:
@@ -188,10 +228,15 @@ def _kw(static: tuple, params: Mapping[str, Array]) -> dict[str, Any]:
     pre = f"contact.{name}.ef."
     modulus: Any = jnp.asarray(params[pre + "modulus"])
     thickness: Any = jnp.asarray(params[pre + "thickness"])
-    if law == "nonlinear_series":
-        modulus, thickness = (modulus[0], modulus[1]), (thickness[0], thickness[1])
+    target_thickness = params.get(pre + "target_thickness")
+    if law.endswith("_series"):
+        modulus = (modulus[0], modulus[1])
+        if target_thickness is None:
+            thickness = (thickness[0], thickness[1])
     return {"modulus": modulus, "thickness": thickness, "law": law, "mode": proximity,
-            "min_proximity": min_p, "max_proximity": max_p}
+            "min_proximity": min_p, "max_proximity": max_p,
+            "target_thickness": None if target_thickness is None
+            else jnp.asarray(target_thickness)}
 
 
 def ef_pair_energy(static: tuple, params: Mapping[str, Array], pose_a: tuple[Array, Array],

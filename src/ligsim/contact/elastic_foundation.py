@@ -21,6 +21,16 @@ its pressure from the layer's modulus
     depth: :math:`d = \sum_i h_i(1 - e^{-p/K_i})`, solved for ``p`` by Newton (monotone
     from ``p = 0``, fixed iteration count, differentiable); energy :math:`\sum_i W_i(d_i)`.
     Beyond :data:`NONLINEAR_LIMIT` · (h_a + h_b) it continues along its tangent.
+``linear_series`` (the same without the lumped model, linear)
+    two linear layers under one pressure: :math:`p = d/(h_a/K_a + h_b/K_b)`,
+    :math:`W = p\,d/2`; the form for per-face thicknesses, where the two layers cannot be
+    folded into one modulus before the hit face is known.
+
+Per-face layers (Smith 2018's ``use_variable_thickness``): ``thickness`` may be an array
+over A's faces, and ``target_thickness`` an array over a mesh target's faces, read at the
+face each ray hits. With a two-layer law the pair ``(h_a, h_b)`` is then
+``(thickness, target_thickness[hit])``; with a one-layer law (the lumped model) the layer
+is ``thickness + target_thickness[hit]`` thick.
 
 Outputs per face: proximity, pressure, contact flag; per pair: contact area, energy
 :math:`E = \sum_i A_i W(d_i)`, and the resultant on A two ways:
@@ -81,7 +91,7 @@ __all__ = [
 ]
 
 Array = Any
-LAWS = ("linear", "nonlinear", "nonlinear_series")
+LAWS = ("linear", "nonlinear", "nonlinear_series", "linear_series")
 MODES = ("ray", "nearest")
 #: Fraction of the thickness beyond which the nonlinear law continues linearly.
 NONLINEAR_LIMIT = 0.9
@@ -131,8 +141,8 @@ def layer_thickness(faces: FaceSet, back: TriangleGrid, *, default: float,
     to the first bone triangle facing it, clipped to ``[min_thickness, max_thickness]``;
     ``default`` where no bone lies within ``max_thickness``. Both meshes in the same frame.
     """
-    t, hit, _ = ray_mesh(back, jnp.asarray(faces.centroids), -jnp.asarray(faces.normals),
-                         max_proximity=max_thickness, side="entry")
+    t, hit, _, _ = ray_mesh(back, jnp.asarray(faces.centroids), -jnp.asarray(faces.normals),
+                            max_proximity=max_thickness, side="entry")
     return jnp.where(hit, jnp.clip(t, min_thickness, max_thickness), default)
 
 
@@ -181,15 +191,23 @@ def _series(d: Array, modulus: Any, thickness: Any) -> tuple[Array, Array]:
     return p + slope * extra, w + p * extra + 0.5 * slope * extra * extra
 
 
+def _compliance(modulus: Any, thickness: Any) -> Array:
+    """``h_a/K_a + h_b/K_b`` (m/Pa) of two linear layers in series."""
+    return sum(h / k for k, h in zip(tuple(modulus), tuple(thickness), strict=True))
+
+
 def pressure(depth: Array, modulus: Array, thickness: Array, law: str = "linear") -> Array:
     """Pressure (Pa) of the layer at proximity ``depth`` (m); 0 where ``depth <= 0``.
 
-    For ``nonlinear_series``, ``modulus`` and ``thickness`` are pairs ``(a, b)``.
+    For ``nonlinear_series`` and ``linear_series``, ``modulus`` and ``thickness`` are pairs
+    ``(a, b)``.
     """
     _check_law(law)
     d = jnp.maximum(depth, 0.0)
     if law == "nonlinear_series":
         return _series(d, modulus, thickness)[0]
+    if law == "linear_series":
+        return d / _compliance(modulus, thickness)
     if law == "linear":
         return modulus * d / thickness
     dc = NONLINEAR_LIMIT * thickness
@@ -205,6 +223,8 @@ def energy_density(depth: Array, modulus: Array, thickness: Array,
     d = jnp.maximum(depth, 0.0)
     if law == "nonlinear_series":
         return _series(d, modulus, thickness)[1]
+    if law == "linear_series":
+        return 0.5 * d * d / _compliance(modulus, thickness)
     h = thickness
     if law == "linear":
         return 0.5 * modulus * d * d / h
@@ -238,6 +258,14 @@ def proximities(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Arr
     direction : array, shape (n, 3); unit direction of the face's force on A, in ground
         (``-n_i`` for rays, ``∇sdf_B`` for nearest points)
     """
+    return _hits(faces, target_kind, target, pose_a, pose_b, mode, min_proximity,
+                 max_proximity)[:3]
+
+
+def _hits(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Array, Array],
+          pose_b: tuple[Array, Array], mode: str, min_proximity: float,
+          max_proximity: float | None) -> tuple[Array, Array, Array, Array | None]:
+    """:func:`proximities` and, for a mesh target in ray mode, the hit triangle of each face."""
     if mode not in MODES:
         raise ModelError(f"elastic foundation: mode: must be one of {', '.join(MODES)}; "
                          f"got {mode!r}")
@@ -249,8 +277,9 @@ def proximities(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Arr
                              "ray (m); got None")
         kw: dict[str, Any] = {"min_proximity": min_proximity, "max_proximity": max_proximity}
         u = -n_b
+        triangle = None
         if target_kind == "mesh":
-            t, hit, _ = ray_mesh(target, x, u, **kw)
+            t, hit, _, triangle = ray_mesh(target, x, u, **kw)
         elif target_kind == "sphere":
             t, hit, _ = ray_sphere(target["center"], target["radius"], x, u, **kw)
         elif target_kind == "plane":
@@ -258,7 +287,7 @@ def proximities(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Arr
         else:
             raise ModelError(f"elastic foundation: target kind: ray mode needs one of mesh, "
                              f"sphere, plane; got {target_kind!r}")
-        return t, hit, -n_g
+        return t, hit, -n_g, triangle
     if target_kind == "sphere":
         w = x - target["center"]
         r = jnp.linalg.norm(w, axis=-1)
@@ -276,23 +305,41 @@ def proximities(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Arr
     if max_proximity is not None:
         depth = jnp.where(depth <= max_proximity, depth, 0.0)
     inside = depth > min_proximity
-    return jnp.where(inside, depth, 0.0), inside, grad @ rb.T
+    return jnp.where(inside, depth, 0.0), inside, grad @ rb.T, None
+
+
+def _layers(thickness: Any, target_thickness: Array | None, triangle: Array | None,
+            law: str) -> Any:
+    """The thickness argument of :func:`pressure` once the hit faces of the target are known."""
+    if target_thickness is None:
+        return thickness
+    if triangle is None:
+        raise ModelError("elastic foundation: target_thickness: per-face target layers need "
+                         "a mesh target in ray mode; got another target")
+    h_b = jnp.asarray(target_thickness)[triangle]
+    return (thickness, h_b) if law.endswith("_series") else thickness + h_b
 
 
 def ef_energy(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Array, Array],
               pose_b: tuple[Array, Array], *, modulus: Array, thickness: Array,
               law: str = "linear", mode: str = "ray", min_proximity: float = 0.0,
-              max_proximity: float | None = None) -> Array:
-    r"""Elastic energy (J) of the layer, :math:`\sum_i A_i W(d_i)`."""
-    depth, _, _ = proximities(faces, target_kind, target, pose_a, pose_b, mode=mode,
-                              min_proximity=min_proximity, max_proximity=max_proximity)
-    return jnp.sum(faces.areas * energy_density(depth, modulus, thickness, law))
+              max_proximity: float | None = None,
+              target_thickness: Array | None = None) -> Array:
+    r"""Elastic energy (J) of the layer, :math:`\sum_i A_i W(d_i)`.
+
+    Arguments as :func:`ef_contact`.
+    """
+    depth, _, _, triangle = _hits(faces, target_kind, target, pose_a, pose_b, mode,
+                                  min_proximity, max_proximity)
+    h = _layers(thickness, target_thickness, triangle, law)
+    return jnp.sum(faces.areas * energy_density(depth, modulus, h, law))
 
 
 def ef_contact(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Array, Array],
                pose_b: tuple[Array, Array], *, modulus: Array, thickness: Array,
                law: str = "linear", mode: str = "ray", min_proximity: float = 0.0,
-               max_proximity: float | None = None) -> dict[str, Array]:
+               max_proximity: float | None = None,
+               target_thickness: Array | None = None) -> dict[str, Array]:
     """Per-face and resultant outputs of one EF pair at one pose (explicit face forces).
 
     Parameters
@@ -303,12 +350,17 @@ def ef_contact(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Arra
         Body B's surface (see the module docstring), in B's frame.
     pose_a, pose_b : (R (3, 3), p (3,))
         Poses in ground.
-    modulus, thickness : float
-        ``K`` (Pa) and ``h`` (m) of the layer (:func:`lumped_layers`).
+    modulus, thickness : float, array (n,) or pairs
+        ``K`` (Pa) and ``h`` (m) of the layer (:func:`lumped_layers`); pairs ``(a, b)``
+        for the ``*_series`` laws (then ``thickness`` is A's alone when ``target_thickness``
+        is given); ``h`` may be per face of A.
     law, mode : str
-        ``linear`` or ``nonlinear``; ``ray`` or ``nearest``.
+        One of :data:`LAWS`; ``ray`` or ``nearest``.
     min_proximity, max_proximity : float
         Range of accepted proximities, m (``max`` required for rays).
+    target_thickness : array (m,), optional
+        Layer thickness of each face of a mesh target (m), read at each ray's hit face
+        (ray mode; see the module docstring).
 
     Returns
     -------
@@ -318,9 +370,9 @@ def ef_contact(faces: FaceSet, target_kind: str, target: Any, pose_a: tuple[Arra
         the ground origin, ``center_of_pressure`` (3,) m (pressure-weighted mean of the
         contacting centroids, ground; NaN without contact).
     """
-    depth, contact, direction = proximities(
-        faces, target_kind, target, pose_a, pose_b, mode=mode,
-        min_proximity=min_proximity, max_proximity=max_proximity)
+    depth, contact, direction, triangle = _hits(faces, target_kind, target, pose_a, pose_b,
+                                                mode, min_proximity, max_proximity)
+    thickness = _layers(thickness, target_thickness, triangle, law)
     c_g = faces.centroids @ pose_a[0].T + pose_a[1]
     p = jnp.where(contact, pressure(depth, modulus, thickness, law), 0.0)
     f = (p * faces.areas)[:, None] * direction

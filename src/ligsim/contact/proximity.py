@@ -192,7 +192,7 @@ def _candidates(grid: TriangleGrid, x: Array) -> Array:
 
 
 def ray_mesh(grid: TriangleGrid, x: Array, u: Array, *, min_proximity: float = 0.0,
-             max_proximity: float, side: str = "exit") -> tuple[Array, Array, Array]:
+             max_proximity: float, side: str = "exit") -> tuple[Array, Array, Array, Array]:
     """First exit of the rays ``x + t u`` from a target mesh, ``min < t <= max``.
 
     ``side="entry"`` finds the first triangle facing the ray instead (e.g. the bone under a
@@ -210,6 +210,8 @@ def ray_mesh(grid: TriangleGrid, x: Array, u: Array, *, min_proximity: float = 0
     t : array, shape (n,), m (0 where there is no hit)
     hit : bool array, shape (n,)
     normal : array, shape (n, 3), the hit triangle's outward normal (target frame)
+    triangle : int array, shape (n,), the hit triangle's index (meaningless without a hit),
+        e.g. to read a per-face property of the target such as its layer thickness
     """
     if side not in ("exit", "entry", "any"):
         raise ModelError(f"ray_mesh: side: must be one of exit, entry, any; got {side!r}")
@@ -222,7 +224,7 @@ def ray_mesh(grid: TriangleGrid, x: Array, u: Array, *, min_proximity: float = 0
     # derivatives cost one ray–triangle test per face, not one per candidate
     a, e1, e2, normal = _triangle_rows(grid, best)
     t = _moller_trumbore(x, u, a, e1, e2)[2]
-    return jnp.where(hit, t, 0.0), hit, normal
+    return jnp.where(hit, t, 0.0), hit, normal, best
 
 
 def _triangle_rows(grid: TriangleGrid, ids: Array) -> tuple[Array, Array, Array, Array]:
@@ -242,9 +244,26 @@ def _moller_trumbore(x: Array, u: Array, a: Array, e1: Array,
             jnp.sum(e2 * qvec, axis=-1) * inv)
 
 
+_RAY_BATCH = 512  # rays searched at once: bounds the candidate arrays' memory
+
+
 def _first_exit(grid: TriangleGrid, x: Array, u: Array, min_proximity: float,
                 max_proximity: float, side: str = "exit") -> tuple[Array, Array]:
-    """Whether each ray hits, and the id of the triangle where it first leaves the target."""
+    """Whether each ray hits, and the id of the triangle where it first leaves the target.
+
+    Rays are searched in batches: a large mesh's candidate triangles for every ray at once
+    would take gigabytes (a ray probes tens of cells of tens of triangles each).
+    """
+    def one(ray):
+        hit, best = _first_exit_batch(grid, ray[None, 0], ray[None, 1], min_proximity,
+                                      max_proximity, side)
+        return hit[0], best[0]
+
+    return jax.lax.map(one, jnp.stack([x, u], axis=1), batch_size=_RAY_BATCH)
+
+
+def _first_exit_batch(grid: TriangleGrid, x: Array, u: Array, min_proximity: float,
+                      max_proximity: float, side: str) -> tuple[Array, Array]:
     probes = x[:, None, :] + jnp.asarray(grid.offsets)[None, :, None] * u[:, None, :]
     n = probes.shape[0]
     cand = _candidates(grid, probes.reshape(-1, 3)).reshape(n, -1)  # (n, s*k)
@@ -266,7 +285,7 @@ def ray_sphere(center: Array, radius: Array, x: Array, u: Array, *,
                ) -> tuple[Array, Array, Array]:
     """Where the rays ``x + t u`` leave a solid sphere (the far root), ``min < t <= max``.
 
-    Same returns as :func:`ray_mesh`; the normal is the sphere's outward normal there.
+    The first three returns of :func:`ray_mesh`; the normal is the sphere's outward normal there.
     """
     w = x - center
     b = jnp.sum(w * u, axis=-1)

@@ -14,6 +14,7 @@ cache keyed by absolute path and mtime).
 from __future__ import annotations
 
 import functools
+import itertools
 import os
 from collections.abc import Iterator, Mapping
 from pathlib import Path
@@ -24,7 +25,7 @@ import numpy as np
 from ligsim._errors import ModelError
 from ligsim.contact.surfaces import MeshArrays
 
-__all__ = ["MeshArrays", "mesh_surfaces", "read_mesh", "read_meshes"]
+__all__ = ["MeshArrays", "layer_meshes", "mesh_surfaces", "read_mesh", "read_meshes"]
 
 
 def _fail(source: str, path: str, rule: str, got: Any) -> ModelError:
@@ -96,9 +97,18 @@ def mesh_surfaces(spec: Any) -> Iterator[tuple[str, Mapping[str, Any]]]:
             yield from _walk(_field(pair, side), f"contacts.{name}.{side}")
 
 
+def layer_meshes(spec: Any) -> Iterator[tuple[str, Mapping[str, Any]]]:
+    """``(dotted path, thickness_from mapping)`` of every elastic layer measured to a bone mesh."""
+    for name, pair in (_field(spec, "contacts") or {}).items():
+        for side in ("layer", "target_layer"):
+            back = (_field(pair, side) or {}).get("thickness_from")
+            if isinstance(back, Mapping):
+                yield f"contacts.{name}.{side}.thickness_from", back
+
+
 def read_meshes(spec: Any, *, base_dir: str | Path | None = None,
                 source: str = "<model>") -> dict[str, MeshArrays]:
-    """Read every mesh file a model document names.
+    """Read every mesh file a model document names (surfaces and layers' bone meshes).
 
     Parameters
     ----------
@@ -117,7 +127,7 @@ def read_meshes(spec: Any, *, base_dir: str | Path | None = None,
         ``Model.from_spec(spec, meshes=...)``. Empty when the document has no mesh surface.
     """
     meshes: dict[str, MeshArrays] = {}
-    for path, surface in mesh_surfaces(spec):
+    for path, surface in itertools.chain(mesh_surfaces(spec), layer_meshes(spec)):
         file = surface.get("file")
         if not isinstance(file, str):
             raise _fail(source, f"{path}.file", "must be the path of an STL file", file)

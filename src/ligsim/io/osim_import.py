@@ -37,6 +37,7 @@ from scipy.spatial.transform import Rotation
 
 from ligsim._errors import ModelError
 from ligsim._validate import format_problem
+from ligsim.io.osim_contact import CONTACT_ASSUMPTION, import_contacts
 from ligsim.io.text import check_readable
 
 __all__ = ["ExportReport", "ImportReport", "import_osim", "keep_bodies"]
@@ -461,14 +462,18 @@ def _forces(model: ET.Element, frames: _Frames, doc: dict, report: ImportReport)
                 "law": "linear", "stiffness": _floats(node, "stiffness", 0.0),
                 "neutral": _floats(node, "rest_length", 0.0)}
             report.count("coordinate springs")
-        elif tag not in ("Blankevoort1991Ligament", "PathSpring", "Thelen2003Muscle"):
+        elif tag not in ("Blankevoort1991Ligament", "PathSpring", "Thelen2003Muscle",
+                         "Smith2018ArticularContactForce"):  # contacts: osim_contact
             report.unmapped.append(f"force {name}: {tag} has no ligsim counterpart")
 
 
-def _unmapped_parts(model: ET.Element, report: ImportReport) -> None:
-    """List wrap objects, constraints, contact geometry and other components."""
+def _unmapped_parts(model: ET.Element, report: ImportReport,
+                    mapped_geometry: set[str] = frozenset()) -> None:  # type: ignore[assignment]
+    """List constraints, contact geometry no pair uses, controllers, probes, components."""
     for tag in ("ConstraintSet", "ContactGeometrySet", "ControllerSet", "ProbeSet"):
         for c in _objects(model, tag):
+            if tag == "ContactGeometrySet" and c.get("name") in mapped_geometry:
+                continue
             func = next((f.tag for f in c.iter() if f.tag in _SPLINES), "")
             detail = f" driven by {func}" if func else ""
             report.unmapped.append(f"{tag[:-3].lower()} {c.get('name')}: {c.tag}{detail}")
@@ -510,9 +515,12 @@ def keep_bodies(doc: dict[str, Any], bodies: list[str] | tuple[str, ...],
     out["landmarks"] = {n: m for n, m in doc.get("landmarks", {}).items() if m["body"] in on}
     out["bushings"] = {n: b for n, b in doc.get("bushings", {}).items()
                        if b["body_a"] in on and b["body_b"] in on}
+    out["contacts"] = {n: c for n, c in doc.get("contacts", {}).items()
+                       if c["body_a"] in on and c["body_b"] in on}
     if report is not None:
         dropped = {k: sorted(set(doc.get(k, {})) - set(out[k]))
-                   for k in ("elements", "wraps", "landmarks", "bushings", "joints")}
+                   for k in ("elements", "wraps", "landmarks", "bushings", "contacts",
+                             "joints")}
         kinds: dict[str, int] = {}
         for n in dropped["elements"]:
             kinds[doc["elements"][n]["kind"]] = kinds.get(doc["elements"][n]["kind"], 0) + 1
@@ -521,17 +529,24 @@ def keep_bodies(doc: dict[str, Any], bodies: list[str] | tuple[str, ...],
             f"attached to ground); dropped {len(doc['bodies']) - len(out['bodies'])} other "
             f"bodies, {len(dropped['joints'])} joints, "
             + (", ".join(f"{v} {k}s" for k, v in sorted(kinds.items())) or "no elements")
-            + " spanning them, {len(dropped['wraps'])} wrap surfaces on them or unused")
+            + f" spanning them, {len(dropped['wraps'])} wrap surfaces on them or unused")
     return out
 
 
-def import_osim(path: str | Path) -> tuple[dict[str, Any], ImportReport]:
+def import_osim(path: str | Path, *, geometry_dirs: tuple[str | Path, ...] = (),
+                mesh_substitutes: dict[str, str] | None = None,
+                ) -> tuple[dict[str, Any], ImportReport]:
     """Read an OpenSim 4 model file into a ligsim model document (SI units).
 
     Parameters
     ----------
     path : str or Path
         An ``.osim`` file (OpenSim 4 format, ``PhysicalOffsetFrame`` joint frames).
+    geometry_dirs : tuple of paths
+        Folders to look for contact mesh files in, after the file's own folder and its
+        ``Geometry/`` (OpenSim's search order; :mod:`ligsim.io.osim_contact`).
+    mesh_substitutes : dict of str to str, optional
+        Contact mesh files to read in place of those the file names (reported).
 
     Returns
     -------
@@ -546,12 +561,14 @@ def import_osim(path: str | Path) -> tuple[dict[str, Any], ImportReport]:
     >>> doc, report = import_osim("tests/data/lenhart2015_knee_ligaments.osim")  # doctest: +SKIP
     """
     try:
-        return _import(Path(path))
+        return _import(Path(path), geometry_dirs, mesh_substitutes)
     except _BadValue as exc:
         raise ModelError(format_problem(str(path), *exc.args)) from None
 
 
-def _import(path: Path) -> tuple[dict[str, Any], ImportReport]:
+def _import(path: Path, geometry_dirs: tuple[str | Path, ...] = (),
+            mesh_substitutes: dict[str, str] | None = None,
+            ) -> tuple[dict[str, Any], ImportReport]:
     check_readable(path, error=ModelError)
     try:
         root = ET.parse(path).getroot()
@@ -586,7 +603,16 @@ def _import(path: Path) -> tuple[dict[str, Any], ImportReport]:
         loc = rot @ np.asarray(_floats(m, "location", [0, 0, 0]), float) + origin
         doc["landmarks"][m.get("name")] = {"body": body, "position": loc.tolist()}
         report.count("landmarks")
-    _unmapped_parts(model, report)
+    doc["contacts"], problems, assumed, used = import_contacts(
+        model, frames, path.parent, geometry_dirs, mesh_substitutes)
+    report.unmapped += problems
+    for line in assumed:
+        report.assume(line)
+    for _ in doc["contacts"]:
+        report.count("contact pairs")
+    if doc["contacts"]:
+        report.assume(CONTACT_ASSUMPTION)
+    _unmapped_parts(model, report, used)
     doc["metadata"] = {"imported_from": str(path), "import_report": {
         "lossy": report.lossy, "unmapped": report.unmapped, "assumptions": report.assumptions}}
     return doc, report

@@ -23,7 +23,7 @@ import numpy as np
 from ligsim.geometry.wrapping import wrap_segment
 from ligsim.model.model import Structure
 
-__all__ = ["wrap_corrections", "wrap_corrections_and_jacobian"]
+__all__ = ["with_ellipsoid_discretization", "wrap_corrections", "wrap_corrections_and_jacobian"]
 
 Array = Any
 Params = Mapping[str, Array]
@@ -101,3 +101,19 @@ def wrap_corrections_and_jacobian(structure: Structure, params: Params,
         return wrap_corrections(structure, params, x)
 
     return f(q), jax.jacfwd(f)(q)
+
+
+def with_ellipsoid_discretization(model: Any, discretization: str) -> Any:
+    """``model`` with every ellipsoid wrap surface in ``discretization``.
+
+    ``"opensim"`` (OpenSim's polyline and stopped iterations: its lengths to 1e-6, what
+    ``ligsim model import`` gives) or ``"smooth"`` (exact tangent points and arc: smooth
+    and reverse-differentiable). Mesh arrays are reused; no file is read.
+    """
+    from ligsim.model.model import Model
+
+    doc = model.to_dict()
+    for surface in (doc.get("wraps") or {}).values():
+        if surface.get("type") == "ellipsoid":
+            surface["discretization"] = discretization
+    return Model.from_spec(doc, meshes=model.meshes, source=model.source)

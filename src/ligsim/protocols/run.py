@@ -311,12 +311,23 @@ def _unknowns(run: _Runner, out: Mapping[str, np.ndarray]) -> np.ndarray:
     return np.hstack([out["q"][:, list(run.s.free)], out["actuator_forces"]])
 
 
+_DEFAULT_TOLERANCE = 1e-6  # N and N·m, as solve_equilibrium's
+
+
+def _tolerances(protocol: ProtocolSpec, force: float | None,
+                moment: float | None) -> tuple[float, float]:
+    """The caller's tolerances, else the protocol's, else the default (N, N·m)."""
+    given = protocol.tolerances
+    return (force or (given.force if given else _DEFAULT_TOLERANCE),
+            moment or (given.moment if given else _DEFAULT_TOLERANCE))
+
+
 def run_protocol(
     model: Model,
     protocol: ProtocolSpec | Mapping[str, Any],
     *,
-    tol_force: float = 1e-6,
-    tol_moment: float = 1e-6,
+    tol_force: float | None = None,
+    tol_moment: float | None = None,
     on_fail: str = "raise",
     progress: Callable[[int, int, str], None] | None = None,
     samples: Mapping[str, np.ndarray] | None = None,
@@ -329,8 +340,9 @@ def run_protocol(
     model : Model
     protocol : ProtocolSpec or mapping
         Steps and condition axes (see :mod:`ligsim.protocols.spec`).
-    tol_force, tol_moment : float
-        Equilibrium tolerances (N, N·m).
+    tol_force, tol_moment : float, optional
+        Equilibrium tolerances (N, N·m); default: the protocol's ``tolerances``, else
+        1e-6 each.
     on_fail : {"raise", "flag"}
         Raise :class:`ConvergenceError` at the first unconverged increment, or keep going
         and flag it in ``status``.
@@ -368,7 +380,7 @@ def run_protocol(
 
 
 def run_frames(model: Model, protocol: ProtocolSpec | Mapping[str, Any], *,
-               tol_force: float, tol_moment: float, on_fail: str,
+               tol_force: float | None, tol_moment: float | None, on_fail: str,
                progress: Callable[[int, int, str], None] | None = None,
                samples: Mapping[str, np.ndarray] | None = None,
                parameters: Mapping[str, ArrayLike] | None = None,
@@ -382,7 +394,8 @@ def run_frames(model: Model, protocol: ProtocolSpec | Mapping[str, Any], *,
     if not isinstance(protocol, ProtocolSpec):
         protocol = ProtocolSpec.model_validate(protocol)
     pairs = actuator_pairs(model, protocol.actuators)
-    run = _Runner(model, protocol, SolverOptions(tol_force, tol_moment, actuators=pairs),
+    run = _Runner(model, protocol, SolverOptions(*_tolerances(protocol, tol_force, tol_moment),
+                                                 actuators=pairs),
                   samples, parameters)
     axes, labels, state = run.conditions()
     start = _State(state.prescribed.copy(), state.loads.copy(), state.x.copy(), state.active)

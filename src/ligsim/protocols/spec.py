@@ -29,7 +29,8 @@ from typing import Annotated, Literal
 
 from pydantic import BaseModel, ConfigDict, Field, PrivateAttr, model_validator
 
-__all__ = ["RESERVED_DIMENSIONS", "Condition", "Limit", "ProtocolSpec", "Setting", "Step"]
+__all__ = ["RESERVED_DIMENSIONS", "Condition", "Limit", "ProtocolSpec", "Setting", "Step",
+           "Tolerances"]
 
 #: Dimension and coordinate names of protocol results, unavailable as condition axes.
 RESERVED_DIMENSIONS = frozenset({"frame", "step", "increment", "coordinate", "element",
@@ -78,6 +79,18 @@ class Limit(_Strict):
     max: Annotated[float, Field(gt=0, allow_inf_nan=False)]
 
 
+class Tolerances(_Strict):
+    """Equilibrium tolerances a protocol needs, with the rule they come from.
+
+    For models whose residual cannot reach the solver's default (1e-6 N, 1e-6 N·m), e.g.
+    mesh contact with per-face layers, whose forces jump where a ray's hit face changes.
+    """
+
+    force: Annotated[float, Field(gt=0, allow_inf_nan=False)]  #: N
+    moment: Annotated[float, Field(gt=0, allow_inf_nan=False)]  #: N·m
+    rule: str = Field(min_length=1)
+
+
 class Step(Setting):
     """One step: ramp to these targets in ``increments`` parts, optionally up to a limit."""
 
@@ -97,6 +110,8 @@ class ProtocolSpec(_Strict):
     steps: list[Step] = Field(min_length=1)
     #: ``{ConstantForce element: prescribed coordinate}`` whose tension holds that coordinate.
     actuators: dict[str, str] = {}
+    #: Tolerances in SI (N, N·m) that replace the solver's defaults, with their rule.
+    tolerances: Tolerances | None = None
     metadata: dict = {}
     #: The file it was read from (set by :func:`ligsim.load_protocol`), for messages.
     _source: str = PrivateAttr(default="")

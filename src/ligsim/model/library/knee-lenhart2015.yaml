@@ -1,8 +1,11 @@
 name: knee-lenhart2015
 description: 'Lenhart et al. 2015 right knee (opensim-jam-org/jam-resources lenhart2015.osim,
   Apache-2.0): 76 Blankevoort1991 ligament strands, 30 of them wrapping over ellipsoids
-  and a cylinder as in OpenSim. Ligaments and wrapping only: no cartilage contact
-  (the femur meshes are absent from the source snapshot). Built by scripts/build_knee_lenhart2015_model.py.'
+  and a cylinder as in OpenSim; tibiofemoral and patellofemoral cartilage contact
+  as elastic foundations on the file''s meshes (the femur cartilage and the femur
+  bone it is measured to are stand-ins, see vendor/opensim-jam/NOTICE); knee flexion
+  prescribed, the 11 other knee coordinates free, the knee-spanning muscles at 2 %
+  tone. Built by scripts/build_knee_lenhart2015_model.py.'
 units:
   length: m
   angle: rad
@@ -109,6 +112,7 @@ joints:
         - -0.0
         - -0.0
         - -1.0
+        mode: free
         range:
         - -1.570796326795
         - 1.570796326795
@@ -121,6 +125,7 @@ joints:
         - 1.0
         - 0.0
         - 0.0
+        mode: free
         range:
         - -1.570796326795
         - 1.570796326795
@@ -133,6 +138,7 @@ joints:
         - 0.0
         - 1.0
         - 0.0
+        mode: free
         range:
         - -0.872664625997
         - 0.872664625997
@@ -145,6 +151,7 @@ joints:
         - 1.0
         - 0.0
         - 0.0
+        mode: free
         value: 0.053
         range:
         - -0.2
@@ -158,6 +165,7 @@ joints:
         - 0.0
         - 1.0
         - 0.0
+        mode: free
         value: 0.005
         range:
         - -0.2
@@ -171,6 +179,7 @@ joints:
         - 0.0
         - 0.0
         - 1.0
+        mode: free
         value: 0.004
         range:
         - -0.2
@@ -201,6 +210,7 @@ joints:
         - 1.0
         - 0.0
         - 0.0
+        mode: free
         range:
         - -0.872664625997
         - 0.872664625997
@@ -213,6 +223,7 @@ joints:
         - 0.0
         - 1.0
         - 0.0
+        mode: free
         range:
         - -0.872664625997
         - 0.872664625997
@@ -225,6 +236,7 @@ joints:
         - 1.0
         - 0.0
         - 0.0
+        mode: free
         range:
         - -0.2
         - 0.2
@@ -237,6 +249,7 @@ joints:
         - 0.0
         - 1.0
         - 0.0
+        mode: free
         range:
         - -0.2
         - 0.2
@@ -249,6 +262,7 @@ joints:
         - 0.0
         - 0.0
         - 1.0
+        mode: free
         range:
         - -0.2
         - 0.2
@@ -1630,6 +1644,293 @@ elements:
       type: Blankevoort1991
       stiffness: 10000.0
     slack_length: 0.5351247347733864
+  bflh_r_tone:
+    kind: muscle
+    path:
+    - body: pelvis
+      position:
+      - -0.12436875858561354
+      - -0.1263098263289395
+      - 0.07007701204920148
+    - body: tibia_r
+      position:
+      - -0.03196205801523572
+      - -0.04285133961033181
+      - 0.03357528491821292
+    law:
+      type: ConstantForce
+      force: 14.104000000000001
+  bfsh_r_tone:
+    kind: muscle
+    path:
+    - body: femur_r
+      position:
+      - 0.004626091813954354
+      - -0.19531359638515283
+      - 0.021650109689306377
+    - body: tibia_r
+      position:
+      - -0.03034883111225852
+      - -0.04224637952171535
+      - 0.032062884696671796
+    law:
+      type: ConstantForce
+      force: 12.632000000000001
+  grac_r_tone:
+    kind: muscle
+    path:
+    - body: pelvis
+      position:
+      - -0.056635619294371706
+      - -0.13714850328176706
+      - 0.029370160681371812
+    - body: tibia_r
+      position:
+      - -0.018572274720524983
+      - -0.04794308702285358
+      - -0.029854780373221756
+    - body: tibia_r
+      position:
+      - 0.001794714929562132
+      - -0.0701955356157953
+      - -0.01586003698989457
+    law:
+      type: ConstantForce
+      force: 2.7460000000000004
+  recfem_r_tone:
+    kind: muscle
+    path:
+    - body: pelvis
+      position:
+      - -0.028700482750526203
+      - -0.04114879312815158
+      - 0.11157312669267061
+    - body: patella_r
+      position:
+      - -0.000102437
+      - 0.0149698
+      - 0.0011381
+    - body: patella_r
+      position:
+      - 0.00351873
+      - 0.0125708
+      - 0.00078874
+    law:
+      type: ConstantForce
+      force: 16.976
+  sart_r_tone:
+    kind: muscle
+    path:
+    - body: pelvis
+      position:
+      - -0.02331914223480254
+      - -0.01654436012368981
+      - 0.1262821241023153
+    - body: femur_r
+      position:
+      - -0.0027756550883726123
+      - -0.3301179118437827
+      - -0.038951693073495657
+    - body: tibia_r
+      position:
+      - -0.025307497040454784
+      - -0.040431499255866005
+      - -0.03680173872416731
+    - body: tibia_r
+      position:
+      - -0.016031442348335898
+      - -0.060395182180208826
+      - -0.026618243899123754
+    - body: tibia_r
+      position:
+      - 0.013712428675306176
+      - -0.08166961196322062
+      - -0.0026214937173379455
+    law:
+      type: ConstantForce
+      force: 2.27
+  semimem_r_tone:
+    kind: muscle
+    path:
+    - body: pelvis
+      position:
+      - -0.11803073531153901
+      - -0.12090109321157938
+      - 0.07342540170342954
+    - body: tibia_r
+      position:
+      - -0.029239737616461703
+      - -0.04204472615884321
+      - -0.019762029561470666
+    law:
+      type: ConstantForce
+      force: 23.254
+  semiten_r_tone:
+    kind: muscle
+    path:
+    - body: pelvis
+      position:
+      - -0.12412958789602584
+      - -0.13288514894220085
+      - 0.06158645256883748
+    - body: tibia_r
+      position:
+      - -0.03145792460805535
+      - -0.05121995416952601
+      - -0.023089310048861136
+    - body: tibia_r
+      position:
+      - 0.0019157069472854216
+      - -0.07793902475008584
+      - -0.011796721728020754
+    law:
+      type: ConstantForce
+      force: 6.037999999999999
+  tfl_r_tone:
+    kind: muscle
+    path:
+    - body: pelvis
+      position:
+      - -0.0371910422308902
+      - 0.022695468374805253
+      - 0.14840541288917924
+    - body: femur_r
+      position:
+      - 0.0272014198660516
+      - -0.09205922709769164
+      - 0.055235536258614985
+    - body: tibia_r
+      position:
+      - 0.010889281595096082
+      - -0.04133893938879068
+      - 0.03488603177688189
+    law:
+      type: ConstantForce
+      force: 3.1
+  vasint_r_tone:
+    kind: muscle
+    path:
+    - body: femur_r
+      position:
+      - 0.026831332520935253
+      - -0.17801201300096353
+      - 0.028681769246516994
+    - body: femur_r
+      position:
+      - 0.030994815153494174
+      - -0.19281550680561746
+      - 0.026368723339539817
+    - body: patella_r
+      position:
+      - -0.00380437
+      - 0.0180608
+      - -0.00035737
+    law:
+      type: ConstantForce
+      force: 20.484
+  vaslat_r_tone:
+    kind: muscle
+    path:
+    - body: femur_r
+      position:
+      - 0.004441048141396179
+      - -0.17153548446142744
+      - 0.03229012086140139
+    - body: femur_r
+      position:
+      - 0.024888373959074422
+      - -0.23972407779911462
+      - 0.03784143103814661
+    - body: patella_r
+      position:
+      - 0.00165463
+      - 0.0150908
+      - 0.01185
+    law:
+      type: ConstantForce
+      force: 45.108000000000004
+  vasmed_r_tone:
+    kind: muscle
+    path:
+    - body: femur_r
+      position:
+      - 0.012953057079072192
+      - -0.19420333434980377
+      - 0.017394105220468373
+    - body: femur_r
+      position:
+      - 0.032937773715355
+      - -0.2561929646567921
+      - 0.0008326965265117837
+    - body: patella_r
+      position:
+      - -0.000394407
+      - 0.0156828
+      - -0.0093351
+    law:
+      type: ConstantForce
+      force: 28.874000000000002
+contacts:
+  tf_contact:
+    body_a: tibia_proximal_r
+    body_b: femur_distal_r
+    surface_a:
+      type: mesh
+      file: vendor/jam-resources/Geometry/lenhart2015-R-tibia-cartilage.stl
+    surface_b:
+      type: mesh
+      file: vendor/opensim-jam/Geometry/lenhart2015-R-femur-cartilage.stl
+    method: elastic_foundation
+    layer:
+      elastic_modulus: 5000000.0
+      poissons_ratio: 0.45
+      thickness_from:
+        file: vendor/jam-resources/Geometry/lenhart2015-R-tibia-bone.stl
+        min_thickness: 0.001
+        max_thickness: 0.01
+    target_layer:
+      elastic_modulus: 5000000.0
+      poissons_ratio: 0.45
+      thickness_from:
+        file: vendor/opensim-jam/Geometry/lenhart2015-R-femur-subchondral-bone.stl
+        min_thickness: 0.001
+        max_thickness: 0.01
+    options:
+      layers: series
+      law: nonlinear
+      proximity: ray
+      min_proximity: 0.0
+      max_proximity: 0.02
+  pf_contact:
+    body_a: patella_r
+    body_b: femur_distal_r
+    surface_a:
+      type: mesh
+      file: vendor/jam-resources/Geometry/lenhart2015-R-patella-cartilage.stl
+    surface_b:
+      type: mesh
+      file: vendor/opensim-jam/Geometry/lenhart2015-R-femur-cartilage.stl
+    method: elastic_foundation
+    layer:
+      elastic_modulus: 5000000.0
+      poissons_ratio: 0.45
+      thickness_from:
+        file: vendor/jam-resources/Geometry/lenhart2015-R-patella-bone.stl
+        min_thickness: 0.001
+        max_thickness: 0.01
+    target_layer:
+      elastic_modulus: 5000000.0
+      poissons_ratio: 0.45
+      thickness_from:
+        file: vendor/opensim-jam/Geometry/lenhart2015-R-femur-subchondral-bone.stl
+        min_thickness: 0.001
+        max_thickness: 0.01
+    options:
+      layers: series
+      law: nonlinear
+      proximity: ray
+      min_proximity: 0.0
+      max_proximity: 0.02
 wraps:
   Capsule_r:
     type: cylinder
@@ -1661,7 +1962,6 @@ wraps:
     - 0.005
     - 0.008
     - 0.012
-    discretization: opensim
   Med_Lig_r:
     type: ellipsoid
     body: tibia_proximal_r
@@ -1678,7 +1978,6 @@ wraps:
     - 0.03
     - 0.017999999999999995
     - 0.011999999999999999
-    discretization: opensim
   Med_LigP_r:
     type: ellipsoid
     body: tibia_proximal_r
@@ -1695,7 +1994,6 @@ wraps:
     - 0.024999999999999998
     - 0.0054
     - 0.0053
-    discretization: opensim
 metadata:
   source: vendor/jam-resources/lenhart2015.osim
   import_report:
@@ -1744,11 +2042,6 @@ metadata:
     - 'force vasint_r: Millard2012EquilibriumMuscle has no ligsim counterpart'
     - 'force vaslat_r: Millard2012EquilibriumMuscle has no ligsim counterpart'
     - 'force vasmed_r: Millard2012EquilibriumMuscle has no ligsim counterpart'
-    - 'force tf_contact: Smith2018ArticularContactForce has no ligsim counterpart'
-    - 'force pf_contact: Smith2018ArticularContactForce has no ligsim counterpart'
-    - 'contactgeometry femur_cartilage: Smith2018ContactMesh'
-    - 'contactgeometry tibia_cartilage: Smith2018ContactMesh'
-    - 'contactgeometry patella_cartilage: Smith2018ContactMesh'
     lossy:
     - 'joint knee_l: rotation2 is SimmSpline(knee_flex_l); frozen as locked coordinate
       knee_l_rotation2 = 0 at the default pose (evaluated linear interpolation of
@@ -1767,6 +2060,19 @@ metadata:
       of its knots)'
     assumptions:
     - 'Blankevoort1991Ligament: eps_l = transition_strain / 2; damping ignored (quasi-static)'
+    - 'contact mesh femur_cartilage: mesh_back_file lenhart2015-R-femur-bone.stl replaced
+      by lenhart2015-R-femur-subchondral-bone.stl (mesh substitutes)'
+    - 'Smith2018ArticularContactForce -> elastic_foundation (ray): each casting face''s
+      ray takes the first target face it leaves (JAM: the first face it hits; the
+      same face for a ray that starts inside a closed target mesh, as a penetrating
+      face''s does)'
     - kept bodies pelvis, femur_r, femur_distal_r, patella_r, tibia_proximal_r, tibia_r
       (a joint whose parent is dropped is attached to ground); dropped 19 other bodies,
-      19 joints,  spanning them, 35 wrap surfaces on them or unused
+      19 joints, no elements spanning them, 35 wrap surfaces on them or unused
+    - 'ellipsoid wraps: discretization smooth (exact tangent points), not OpenSim''s
+      polyline: the solver differentiates twice through them'
+    - 'muscle tone: 11 knee-spanning muscles as straight constant-tension cables at
+      2% of max_isometric_force (bflh_r_tone 14.1 N, bfsh_r_tone 12.6 N, grac_r_tone
+      2.7 N, recfem_r_tone 17.0 N, sart_r_tone 2.3 N, semimem_r_tone 23.3 N, semiten_r_tone
+      6.0 N, tfl_r_tone 3.1 N, vasint_r_tone 20.5 N, vaslat_r_tone 45.1 N, vasmed_r_tone
+      28.9 N); gastrocnemii (on the dropped foot) and gravity left out'
