@@ -466,9 +466,10 @@ def test_compiled_pair_reproduces_the_functions_and_jits_on_float_params():
 # ------------------------------------------------------------------ OpenSim 4.6 oracle --
 
 
-def _opensim_ef(path: str, stiffness: float, q: np.ndarray, ground_mesh: str | None = None):
+def _opensim_ef(path: str, stiffness: float, q: np.ndarray, ground_mesh: str | None = None,
+                print_to: str | None = None):
     """OpenSim 4.6: a ContactMesh on a free body against a ContactSphere (or a second
-    ContactMesh, ``ground_mesh``) on ground."""
+    ContactMesh, ``ground_mesh``) on ground; the model is also written to ``print_to``."""
     osim = pytest.importorskip("opensim")
     model = osim.Model()
     body = osim.Body("block", 1.0, osim.Vec3(0), osim.Inertia(1, 1, 1))
@@ -486,6 +487,9 @@ def _opensim_ef(path: str, stiffness: float, q: np.ndarray, ground_mesh: str | N
     force.addGeometry("ball")
     force.setStiffness(stiffness)
     model.addForce(force)
+    if print_to is not None:
+        model.finalizeConnections()
+        model.printToXML(print_to)
     state = model.initSystem()
     coords = model.getCoordinateSet()
     for i in range(6):
@@ -573,3 +577,41 @@ def test_nearest_mode_matches_opensim_elastic_foundation_at_rest(tmp_path):
         assert scale > 10 and int(out["in_contact"].sum()) > 20
         np.testing.assert_allclose(out["force"], want[:3], rtol=0, atol=1e-9 * scale)
         np.testing.assert_allclose(moment_about_body, want[3:], rtol=0, atol=1e-9 * scale * 0.03)
+
+
+@pytest.mark.parametrize("target", ["sphere", "mesh"])
+def test_imported_elastic_foundation_force_matches_opensim(tmp_path, target):
+    """``import_osim`` of OpenSim's own ElasticFoundationForce (written by OpenSim 4.6):
+    the imported pair's force on the mesh body equals OpenSim's at a random pose (the same
+    1e-9 rule), through the importer's mapping (layer E = k, nu = 0, h = 1 m; two meshes
+    two-sided) and the model's coordinates."""
+    pytest.importorskip("opensim")
+    from ligsim.contact.ef_pairs import ef_pair_outputs
+    from ligsim.io.mesh import read_meshes
+    from ligsim.io.osim import import_osim
+    from ligsim.model import Model
+    from ligsim.model.kinematics import body_poses
+
+    path, _ = _slab(tmp_path)
+    ball = None
+    if target == "mesh":  # coarse meshes: the import's 10 mm reach lists every nearby face
+        path = str(tmp_path / "coarse_slab.stl")
+        trimesh.creation.box(extents=[0.03, 0.01, 0.03]).subdivide_to_size(
+            max_edge=0.005, max_iter=10).export(path)
+        ball = str(tmp_path / "ball.stl")
+        trimesh.creation.icosphere(subdivisions=2, radius=R).export(ball)
+    q = _random_q(np.random.default_rng(4))
+    osim_file = str(tmp_path / "ef.osim")
+    want, _, _ = _opensim_ef(path, K / H, q, ground_mesh=ball, print_to=osim_file)
+    doc, report = import_osim(osim_file)
+    assert list(doc["contacts"]) == ["ef"] and report.mapped["contact pairs"] == 1
+    assert not [u for u in report.unmapped if "contact" in u or "Elastic" in u]
+    model = Model.from_spec(doc, meshes=read_meshes(doc))
+    params = {k: jnp.asarray(v) for k, v in model.params.items()}
+    rot, org = body_poses(model.structure, params, jnp.asarray(q))
+    (entry,) = model.structure.contacts
+    a, b = entry[1], entry[2]
+    out = ef_pair_outputs(entry, params, (rot[a], org[a]), (rot[b], org[b]))
+    scale = float(np.linalg.norm(want[:3]))
+    assert scale > 10
+    np.testing.assert_allclose(out["force"], want[:3], rtol=0, atol=1e-9 * scale)

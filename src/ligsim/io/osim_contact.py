@@ -1,4 +1,4 @@
-"""Articular contact of an ``.osim`` file: OpenSim JAM's Smith 2018 meshes as EF pairs.
+"""Contact of an ``.osim`` file as elastic-foundation pairs (JAM's and OpenSim's own).
 
 :func:`import_contacts` maps every ``Smith2018ArticularContactForce`` between two
 ``Smith2018ContactMesh`` components to a ``method: elastic_foundation`` pair of a ligsim
@@ -18,6 +18,13 @@ Mesh files are looked for as OpenSim does: beside the ``.osim``, in its ``Geomet
 folder, then in the extra ``geometry_dirs``. A pair whose mesh files are not found is
 reported as not mapped, naming the file. The document holds absolute paths; a caller that
 writes it to a file makes them relative (:func:`relative_mesh_files`).
+
+``ElasticFoundationForce`` (Simbody's linear springs, stiffness k in N/m³ per unit depth
+on each face of a ``ContactMesh``, depth to the closest point of the other geometry) maps
+to ``proximity: nearest`` with a layer of modulus k, ν = 0 and thickness 1 m (so that
+``K/h = k``); between two meshes both carry springs and each side counts half
+(``two_sided``), as Simbody does. Dissipation and friction are dropped (quasi-static) and
+reported.
 
 Not mapped (reported): a mesh with an offset ``location``/``orientation`` or unequal
 ``scale_factors``, a disabled force, and a negative ``min_proximity`` (ligsim's rays do not
@@ -143,7 +150,7 @@ def import_contacts(model: ET.Element, frames: Any, osim_dir: Path,
              if c.tag == "Smith2018ContactMesh"}
     meshes = {n: _mesh(c, frames, dirs, substitutes or {}, problems, assumptions)
               for n, c in nodes.items()}
-    contacts, used = {}, set()
+    contacts, used = _elastic_foundation(model, frames, dirs, problems, assumptions)
     for force in model.iterfind("ForceSet/objects/Smith2018ArticularContactForce"):
         name = force.get("name", "")
         if _text(force, "appliesForce", "true").lower() == "false":
@@ -175,6 +182,86 @@ def import_contacts(model: ET.Element, frames: Any, osim_dir: Path,
                         "max_proximity": _number(force, "max_proximity", 0.01)}}
         used.update(refs)
     return contacts, problems, assumptions, used
+
+
+#: ``nearest`` depths into a target mesh are searched this deep (Simbody's elastic
+#: foundation has no limit; ligsim's candidate grid needs one). ASSUMPTION, reported.
+EF_MESH_REACH = 0.01  # m
+
+
+def _geometry(node: ET.Element, frames: Any, dirs: list[Path],
+              problems: list[str]) -> dict[str, Any] | None:
+    """Body and surface of one ContactMesh or ContactSphere, or None (problem recorded)."""
+    name = node.get("name")
+    body, rot, origin = frames.resolve(_text(node, "socket_frame"))
+    placed = [float(v) for v in _text(node, "location", "0 0 0").split()
+              + _text(node, "orientation", "0 0 0").split()]
+    if node.tag == "ContactSphere":
+        center = rot @ np.asarray(placed[:3]) + origin
+        return {"body": body, "surface": {"type": "sphere", "center": center.tolist(),
+                                          "radius": _number(node, "radius", 0.0)}}
+    if np.abs(rot - np.eye(3)).max() > 0 or np.abs(origin).max() > 0 or any(placed):
+        problems.append(f"contact mesh {name}: its frame or location/orientation is offset "
+                        f"from body {body} (ligsim meshes sit in their body's frame)")
+        return None
+    file = _text(node, "filename")
+    found = Path(file) if Path(file).is_absolute() and Path(file).is_file() else \
+        _find(file, dirs)
+    if found is None:
+        problems.append(f"contact mesh {name}: mesh file {file} not found (searched "
+                        f"{', '.join(str(d) for d in dirs)})")
+        return None
+    return {"body": body, "surface": {"type": "mesh", "file": str(found)}}
+
+
+def _elastic_foundation(model: ET.Element, frames: Any, dirs: list[Path],
+                        problems: list[str], assumptions: list[str]) -> tuple[dict, set[str]]:
+    """OpenSim's ElasticFoundationForce pairs (see the module docstring).
+
+    Linear springs k (N/m³) on the mesh faces, depth to the closest point (Simbody); both
+    sides of two meshes weighed 1/2.
+    """
+    nodes = {c.get("name", ""): c for c in model.iterfind("ContactGeometrySet/objects/*")
+             if c.tag in ("ContactMesh", "ContactSphere")}
+    contacts: dict[str, dict] = {}
+    used: set[str] = set()
+    for force in model.iterfind("ForceSet/objects/ElasticFoundationForce"):
+        sets = force.findall(".//ElasticFoundationForce__ContactParameters")
+        for i, params in enumerate(sets):
+            name = force.get("name", "") + (f"_{i}" if len(sets) > 1 else "")
+            names = _text(params, "geometry").split()
+            found = [_geometry(nodes[n], frames, dirs, problems) if n in nodes else None
+                     for n in names]
+            parts = [p for p in found if p is not None]
+            if len(names) != 2 or len(parts) != 2:
+                problems.append(f"force {name}: ElasticFoundationForce on {names} not mapped "
+                                f"(needs two mapped ContactMesh/ContactSphere geometries)")
+                continue
+            parts.sort(key=lambda p: p["surface"]["type"] != "mesh")  # springs on a mesh
+            a, b = parts
+            if a["surface"]["type"] != "mesh":
+                problems.append(f"force {name}: ElasticFoundationForce between two spheres "
+                                f"has no springs (Simbody needs a mesh); left out")
+                continue
+            lossy = [k for k in ("dissipation", "static_friction", "dynamic_friction",
+                                 "viscous_friction") if _number(params, k, 0.0) != 0.0]
+            if lossy:
+                assumptions.append(f"force {name}: {', '.join(lossy)} dropped (quasi-static)")
+            two_meshes = b["surface"]["type"] == "mesh"
+            options = {"proximity": "nearest", "two_sided": two_meshes}
+            if two_meshes:
+                options["max_proximity"] = EF_MESH_REACH
+                assumptions.append(f"force {name}: depths searched to {EF_MESH_REACH} m "
+                                   f"(Simbody sets no limit)")
+            contacts[name] = {
+                "body_a": a["body"], "body_b": b["body"], "surface_a": a["surface"],
+                "surface_b": b["surface"], "method": "elastic_foundation",
+                # K/h = stiffness: E = k with nu = 0 and a 1 m layer
+                "layer": {"elastic_modulus": _number(params, "stiffness", 1e6),
+                          "poissons_ratio": 0.0, "thickness": 1.0},
+                "options": options}
+            used.update(names)
+    return contacts, used
 
 
 def relative_mesh_files(doc: Mapping[str, Any], base: str | Path) -> dict[str, Any]:

@@ -27,6 +27,7 @@ Conventions (checked numerically against OpenSim 4.6 in ``tests/test_opensim_cro
 
 from __future__ import annotations
 
+import re
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -463,7 +464,8 @@ def _forces(model: ET.Element, frames: _Frames, doc: dict, report: ImportReport)
                 "neutral": _floats(node, "rest_length", 0.0)}
             report.count("coordinate springs")
         elif tag not in ("Blankevoort1991Ligament", "PathSpring", "Thelen2003Muscle",
-                         "Smith2018ArticularContactForce"):  # contacts: osim_contact
+                         "Smith2018ArticularContactForce",  # contacts: osim_contact
+                         "ElasticFoundationForce"):
             report.unmapped.append(f"force {name}: {tag} has no ligsim counterpart")
 
 
@@ -533,6 +535,11 @@ def keep_bodies(doc: dict[str, Any], bodies: list[str] | tuple[str, ...],
     return out
 
 
+#: OpenSim writes nested class names as tags (``ElasticFoundationForce::ContactParameters``),
+#: which XML parsers refuse; they are read as ``ElasticFoundationForce__ContactParameters``.
+_SCOPED_TAG = re.compile(r"(</?[A-Za-z_][\w.]*)::")
+
+
 def import_osim(path: str | Path, *, geometry_dirs: tuple[str | Path, ...] = (),
                 mesh_substitutes: dict[str, str] | None = None,
                 ) -> tuple[dict[str, Any], ImportReport]:
@@ -571,8 +578,8 @@ def _import(path: Path, geometry_dirs: tuple[str | Path, ...] = (),
             ) -> tuple[dict[str, Any], ImportReport]:
     check_readable(path, error=ModelError)
     try:
-        root = ET.parse(path).getroot()
-    except (ET.ParseError, OSError) as exc:
+        root = ET.fromstring(_SCOPED_TAG.sub(r"\1__", path.read_text()))
+    except (ET.ParseError, OSError, UnicodeDecodeError) as exc:
         raise ModelError(f"{path}: (document): is not a readable .osim file; got {exc}") from None
     model = root.find("Model") if root.tag == "OpenSimDocument" else root
     if model is None or model.tag != "Model":
