@@ -17,6 +17,7 @@ section ``## Wrapped paths (issue 17)`` of ``BENCHMARKS.md``.
 from __future__ import annotations
 
 import argparse
+import os
 import platform
 import sys
 import time
@@ -48,6 +49,7 @@ def main() -> None:
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--no-write", action="store_true")
     args = ap.parse_args()
+    load = os.getloadavg()
     ref = OpenSimKnee(without_jam_contact(VENDOR, Path("/tmp/lenhart2015_nocontact.osim")))
     # OpenSim's ellipsoid discretization, as the importer maps it (the bundled model's is
     # smooth): the benchmark compares the same computation
@@ -85,13 +87,15 @@ def main() -> None:
         SECTION, "",
         f"Lenhart 2015 knee (`knee-lenhart2015`): 76 strands, 30 wrapped; {args.poses} random "
         f"knee poses per batch (OpenSim: {n_os} poses per round), {args.rounds} interleaved "
-        f"rounds, median and min–max; {platform.processor() or platform.machine()}, a machine "
-        "SHARED with other engineers' jobs (noisy). First (compiling) call: lengths "
+        f"rounds, median and min–max; {platform.processor() or platform.machine()}, "
+        f"{os.cpu_count()} CPUs, load average before {load[0]:.2f}, after "
+        f"{os.getloadavg()[0]:.2f}. Ellipsoids in OpenSim's discretization (as imported; "
+        "the bundled model's are smooth). First (compiling) call: lengths "
         f"{compile_l:.1f} s, lengths + moment arms {compile_g:.1f} s.", "",
         "| path evaluation | poses/s | spread | vs OpenSim |", "|---|---|---|---|", *rows, "",
-        "Not measured here (issue 17 not done): equilibria/s of the knee's secondary "
-        "coordinates (no cartilage contact to hold them) and elastic-foundation contact per "
-        "face.", ""])
+        "Equilibria/s of the knee's secondary coordinates: `## Lenhart knee passive "
+        "flexion (issue 17)`; elastic-foundation contact per face: `## Elastic-foundation "
+        "contact (issue 17)`.", ""])
     print(text)
     if not args.no_write:
         write_section(SECTION, text)
