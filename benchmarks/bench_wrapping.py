@@ -56,26 +56,37 @@ def main() -> None:
     model = with_ellipsoid_discretization(ligsim.load_model("knee-lenhart2015"), "opensim")
     s, p = model.structure, {k: jax.numpy.asarray(v) for k, v in model.params.items()}
     cols = [s.coordinate_names.index(n) for n in KNEE]
-    poses = random_poses(ref.defaults(), args.poses, seed=1)
-    full = np.tile(np.asarray(p["coordinate_value"]), (args.poses, 1))
+    poses = random_poses(ref.defaults(), args.poses, seed=1)  # n + n/5 (lift-off box)
+    n = len(poses)
+    full = np.tile(np.asarray(p["coordinate_value"]), (n, 1))
     full[:, cols] = poses
     lengths = jax.jit(jax.vmap(lambda q: element_lengths(s, p, q)))
     geometry = jax.jit(jax.vmap(lambda q: element_geometry(s, p, q)))
+    smooth = ligsim.load_model("knee-lenhart2015")  # the bundled, smooth ellipsoids
+    ss, sp = smooth.structure, {k: jax.numpy.asarray(v) for k, v in smooth.params.items()}
+    smooth_geometry = jax.jit(jax.vmap(lambda q: element_geometry(ss, sp, q)))
+    jax.block_until_ready(smooth_geometry(full))
     t0 = time.perf_counter()
     jax.block_until_ready(lengths(full))
     compile_l = time.perf_counter() - t0
     t0 = time.perf_counter()
     jax.block_until_ready(geometry(full))
     compile_g = time.perf_counter() - t0
-    n_os = min(args.poses, 500)
-    rates = {"ligsim lengths": [], "ligsim lengths + moment arms": [], "OpenSim lengths": []}
+    n_os = min(n, 500)
+    rates = {"ligsim lengths": [], "ligsim lengths + moment arms": [],
+             "ligsim lengths + moment arms, smooth ellipsoids (bundled model)": [],
+             "OpenSim lengths": []}
     for _ in range(args.rounds):
         t0 = time.perf_counter()
         jax.block_until_ready(lengths(full))
-        rates["ligsim lengths"].append(args.poses / (time.perf_counter() - t0))
+        rates["ligsim lengths"].append(n / (time.perf_counter() - t0))
         t0 = time.perf_counter()
         jax.block_until_ready(geometry(full))
-        rates["ligsim lengths + moment arms"].append(args.poses / (time.perf_counter() - t0))
+        rates["ligsim lengths + moment arms"].append(n / (time.perf_counter() - t0))
+        t0 = time.perf_counter()
+        jax.block_until_ready(smooth_geometry(full))
+        rates["ligsim lengths + moment arms, smooth ellipsoids (bundled model)"].append(
+            n / (time.perf_counter() - t0))
         t0 = time.perf_counter()
         for q in poses[:n_os]:
             ref.lengths(q)
@@ -85,7 +96,7 @@ def main() -> None:
             f"{np.median(v) / base:.3g} |" for k, v in rates.items()]
     text = "\n".join([
         SECTION, "",
-        f"Lenhart 2015 knee (`knee-lenhart2015`): 76 strands, 30 wrapped; {args.poses} random "
+        f"Lenhart 2015 knee (`knee-lenhart2015`): 76 strands, 30 wrapped; {n} random "
         f"knee poses per batch (OpenSim: {n_os} poses per round), {args.rounds} interleaved "
         f"rounds, median and min–max; {platform.processor() or platform.machine()}, "
         f"{os.cpu_count()} CPUs, load average before {load[0]:.2f}, after "
