@@ -117,9 +117,7 @@ def build() -> dict:
 
 
 if __name__ == "__main__":
-    document = build()
-    model = Model.from_spec(document, meshes=read_meshes(document), source=str(SOURCE))
-    relative = relative_mesh_files(model.to_dict(), LIBRARY)
-    save_model(Model.from_spec(relative, meshes=read_meshes(relative, base_dir=LIBRARY),
+    document = relative_mesh_files(build(), LIBRARY)  # meshes named beside the YAML
+    save_model(Model.from_spec(document, meshes=read_meshes(document, base_dir=LIBRARY),
                                source=str(SOURCE)), OUT, overwrite=True)
     print(f"wrote {OUT}")

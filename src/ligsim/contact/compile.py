@@ -201,8 +201,8 @@ def compile_contacts(
     return tuple(static), params
 
 
-def _ef_surface(surface: dict, meshes: Mapping[str, MeshArrays], length_scale: float,
-                source: str, path: str) -> dict[str, Any]:
+def _ef_surface(surface: Mapping[str, Any], meshes: Mapping[str, MeshArrays],
+                length_scale: float, source: str, path: str) -> dict[str, Any]:
     """An EF pair's surface in SI: mesh arrays (file units × scale × unit), sphere or plane."""
     kind = surface.get("type")
     if kind == "mesh":
@@ -253,17 +253,18 @@ def _positive_length(d: Mapping[str, Any], key: str, length_scale: float, source
     return float(value) * length_scale
 
 
-def _thickness_from(layer: Mapping[str, Any] | None, mesh: Mapping[str, Any],
+def _thickness_from(layer: Mapping[str, Any] | None, surface: Mapping[str, Any],
                     meshes: Mapping[str, MeshArrays], length_scale: float, source: str,
                     path: str) -> np.ndarray | None:
-    """Per-face thickness (m) of a layer measured to its bone mesh (``thickness_from``).
+    """Per-face thickness (m) of a layer on ``surface`` measured to its bone mesh.
 
     Smith 2018's ``use_variable_thickness`` as ``Smith2018ContactMesh`` computes it: along
     each face's inward normal to the first bone triangle facing it; thinner than
     ``min_thickness`` reads as ``min_thickness``, and so does a face with no bone within
-    ``max_thickness``.
+    ``max_thickness``. None when the layer has no ``thickness_from``.
     """
-    back = (layer or {}).get("thickness_from")
+    layer = layer or {}
+    back = layer.get("thickness_from")
     if back is None:
         return None
     where = f"{path}.thickness_from"
@@ -274,23 +275,41 @@ def _thickness_from(layer: Mapping[str, Any] | None, mesh: Mapping[str, Any],
     if unknown:
         raise ModelError(f"{source}: {where}.{unknown[0]}: unknown field (one of "
                          f"{', '.join(_THICKNESS_FROM)}); got {unknown[0]!r}")
-    if "thickness" in layer:  # type: ignore[operator]
+    if "thickness" in layer:
         raise ModelError(f"{source}: {path}: give thickness or thickness_from, not both; got "
-                         f"thickness {layer['thickness']!r}")  # type: ignore[index]
+                         f"thickness {layer['thickness']!r}")
+    if surface.get("type") != "mesh":
+        raise ModelError(f"{source}: {where}: needs a mesh surface; got type "
+                         f"{surface.get('type')!r}")
     lo = _positive_length(back, "min_thickness", length_scale, source, where)
     hi = _positive_length(back, "max_thickness", length_scale, source, where)
     if hi <= lo:
         raise ModelError(f"{source}: {where}.max_thickness: must exceed min_thickness; got "
                          f"{back['max_thickness']!r}")
-    bone = _ef_surface({"type": "mesh", "file": back.get("file")}, meshes, length_scale,
-                       source, where)
+    bone_spec = {"type": "mesh", "file": back.get("file")}
+    bone = _ef_surface(bone_spec, meshes, length_scale, source, where)
+    mesh = _ef_surface(surface, meshes, length_scale, source, path)
+    # the same arrays measured the same way give the same thicknesses: a model rebuilt by
+    # with_values/replace, or a mesh shared by two pairs, is measured once
+    raw = (meshes[str(surface["file"])], meshes[str(bone_spec["file"])])
+    key = (*map(id, raw), float(surface.get("scale", 1.0)), length_scale, lo, hi)
+    cached = _MEASURED.get(key)
+    if cached is not None and all(a is b for a, b in zip(cached[0], raw, strict=True)):
+        return cached[1]
     grid = triangle_grid(bone["vertices"], bone["faces"], max_proximity=hi,
                          what=f"{source}: {where}")
     faces = face_set(mesh["vertices"], mesh["faces"], what=f"{source}: {path}")
-    return np.asarray(_measured_thickness(faces, grid, default=lo, min_thickness=lo,
-                                          max_thickness=hi))
+    h = np.asarray(_measured_thickness(faces, grid, default=lo, min_thickness=lo,
+                                       max_thickness=hi))
+    if len(_MEASURED) >= 32:
+        _MEASURED.clear()
+    _MEASURED[key] = (raw, h)
+    return h
 
 
+#: Measured thicknesses by (mesh arrays, bone arrays, scales, limits); the arrays are kept
+#: so that a reused ``id`` never matches another mesh.
+_MEASURED: dict[tuple, tuple[tuple[MeshArrays, MeshArrays], np.ndarray]] = {}
 # one compiled program per mesh size, not one per operation (seconds per large mesh)
 _measured_thickness = jax.jit(layer_thickness,
                               static_argnames=("default", "min_thickness", "max_thickness"))
@@ -305,14 +324,10 @@ def _ef_pair(name: str, pair: Any, body_index: dict[str, int], length_scale: flo
         raise ModelError(f"{source}: {path}.surface_a.type: method elastic_foundation casts "
                          f"from a mesh on body A; got {mesh_a['type']!r}")
     surface_b = _ef_surface(pair.surface_b, meshes, length_scale, source, f"{path}.surface_b")
-    h_a = _thickness_from(pair.layer, mesh_a, meshes, length_scale, source, f"{path}.layer")
-    h_b = None
-    if (pair.target_layer or {}).get("thickness_from") is not None:
-        if surface_b["type"] != "mesh":
-            raise ModelError(f"{source}: {path}.target_layer.thickness_from: needs a mesh "
-                             f"surface_b; got type {surface_b['type']!r}")
-        h_b = _thickness_from(pair.target_layer, surface_b, meshes, length_scale, source,
-                              f"{path}.target_layer")
+    h_a, h_b = (_thickness_from(layer, surface, meshes, length_scale, source, f"{path}.{side}")
+                for layer, surface, side in ((pair.layer, pair.surface_a, "layer"),
+                                             (pair.target_layer, pair.surface_b,
+                                              "target_layer")))
     options = dict(pair.options or {})
     for key in ("min_proximity", "max_proximity"):
         if isinstance(options.get(key), int | float) and not isinstance(options[key], bool):

@@ -35,6 +35,8 @@ closed target mesh, which is how a penetrating face's ray starts.
 
 from __future__ import annotations
 
+import copy
+import itertools
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping
@@ -42,6 +44,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from ligsim.io.mesh import layer_meshes, mesh_surfaces
 
 __all__ = ["CONTACT_ASSUMPTION", "import_contacts", "relative_mesh_files"]
 
@@ -61,23 +65,35 @@ def _number(node: ET.Element, tag: str, default: float) -> float:
     return float(text) if text else default
 
 
-def _find(file: str, dirs: Iterable[Path]) -> Path | None:
+def _located(name: str | None, file: str, dirs: list[Path], problems: list[str]) -> Path | None:
+    """The first ``dir / file`` that exists (an absolute ``file`` as it is), else None."""
     for d in dirs:
         if (d / file).is_file():
             return (d / file).resolve()
+    problems.append(f"contact mesh {name}: mesh file {file} not found (searched "
+                    f"{', '.join(str(d) for d in dirs)})")
     return None
+
+
+def _body_of(node: ET.Element, frames: Any, problems: list[str]) -> str | None:
+    """The body a contact mesh sits on, or None where it is offset from the body's frame."""
+    body, rot, origin = frames.resolve(_text(node, "socket_frame"))
+    placed = [float(v) for v in _text(node, "location", "0 0 0").split()
+              + _text(node, "orientation", "0 0 0").split()]
+    if np.abs(rot - np.eye(3)).max() > 0 or np.abs(origin).max() > 0 or any(placed):
+        problems.append(f"contact mesh {node.get('name')}: its frame or location/orientation "
+                        f"is offset from body {body} (ligsim meshes sit in their body's "
+                        f"frame)")
+        return None
+    return body
 
 
 def _mesh(node: ET.Element, frames: Any, dirs: list[Path], substitutes: Mapping[str, str],
           problems: list[str], assumptions: list[str]) -> dict[str, Any] | None:
     """Body, mesh file and layer of one Smith2018ContactMesh, or None (problem recorded)."""
     name = node.get("name")
-    body, rot, origin = frames.resolve(_text(node, "socket_frame"))
-    placed = [float(v) for v in _text(node, "location", "0 0 0").split()
-              + _text(node, "orientation", "0 0 0").split()]
-    if np.abs(rot - np.eye(3)).max() > 0 or np.abs(origin).max() > 0 or any(placed):
-        problems.append(f"contact mesh {name}: its frame or location/orientation is offset "
-                        f"from body {body} (ligsim meshes sit in their body's frame)")
+    body = _body_of(node, frames, problems)
+    if body is None:
         return None
     scale = {float(v) for v in _text(node, "scale_factors", "1 1 1").split()}
     if len(scale) != 1:
@@ -92,12 +108,11 @@ def _mesh(node: ET.Element, frames: Any, dirs: list[Path], substitutes: Mapping[
             files[key] = substitutes[file]
             assumptions.append(f"contact mesh {name}: {key} {file} replaced by "
                                f"{substitutes[file]} (mesh substitutes)")
-    found = {k: _find(f, dirs) for k, f in files.items()}
-    missing = [files[k] for k, f in found.items() if f is None]
-    if missing:
-        problems.append(f"contact mesh {name}: mesh file {missing[0]} not found (searched "
-                        f"{', '.join(str(d) for d in dirs)})")
-        return None
+    found = {}
+    for key, file in files.items():
+        found[key] = _located(name, file, dirs, problems)
+        if found[key] is None:
+            return None
     layer: dict[str, Any] = {"elastic_modulus": _number(node, "elastic_modulus", 1e6),
                              "poissons_ratio": _number(node, "poissons_ratio", 0.5)}
     if variable:
@@ -192,24 +207,17 @@ EF_MESH_REACH = 0.01  # m
 def _geometry(node: ET.Element, frames: Any, dirs: list[Path],
               problems: list[str]) -> dict[str, Any] | None:
     """Body and surface of one ContactMesh or ContactSphere, or None (problem recorded)."""
-    name = node.get("name")
-    body, rot, origin = frames.resolve(_text(node, "socket_frame"))
-    placed = [float(v) for v in _text(node, "location", "0 0 0").split()
-              + _text(node, "orientation", "0 0 0").split()]
     if node.tag == "ContactSphere":
-        center = rot @ np.asarray(placed[:3]) + origin
-        return {"body": body, "surface": {"type": "sphere", "center": center.tolist(),
+        body, rot, origin = frames.resolve(_text(node, "socket_frame"))
+        location = np.asarray([float(v) for v in _text(node, "location", "0 0 0").split()])
+        return {"body": body, "surface": {"type": "sphere",
+                                          "center": (rot @ location + origin).tolist(),
                                           "radius": _number(node, "radius", 0.0)}}
-    if np.abs(rot - np.eye(3)).max() > 0 or np.abs(origin).max() > 0 or any(placed):
-        problems.append(f"contact mesh {name}: its frame or location/orientation is offset "
-                        f"from body {body} (ligsim meshes sit in their body's frame)")
+    body = _body_of(node, frames, problems)
+    if body is None:
         return None
-    file = _text(node, "filename")
-    found = Path(file) if Path(file).is_absolute() and Path(file).is_file() else \
-        _find(file, dirs)
+    found = _located(node.get("name"), _text(node, "filename"), dirs, problems)
     if found is None:
-        problems.append(f"contact mesh {name}: mesh file {file} not found (searched "
-                        f"{', '.join(str(d) for d in dirs)})")
         return None
     return {"body": body, "surface": {"type": "mesh", "file": str(found)}}
 
@@ -265,19 +273,10 @@ def _elastic_foundation(model: ET.Element, frames: Any, dirs: list[Path],
 
 
 def relative_mesh_files(doc: Mapping[str, Any], base: str | Path) -> dict[str, Any]:
-    """A copy of ``doc`` whose contact mesh files are relative to folder ``base``."""
-    out = dict(doc)
-    contacts = {}
-    for name, pair in (doc.get("contacts") or {}).items():
-        pair = dict(pair)
-        for side in ("surface_a", "surface_b"):
-            if isinstance(pair.get(side), Mapping) and "file" in pair[side]:
-                pair[side] = {**pair[side], "file": os.path.relpath(pair[side]["file"], base)}
-        for side in ("layer", "target_layer"):
-            back = (pair.get(side) or {}).get("thickness_from")
-            if isinstance(back, Mapping):
-                pair[side] = {**pair[side], "thickness_from": {
-                    **back, "file": os.path.relpath(back["file"], base)}}
-        contacts[name] = pair
-    out["contacts"] = contacts
+    """A copy of ``doc`` whose mesh files (surfaces and layers' bones) are relative to ``base``."""
+    out = copy.deepcopy(dict(doc))
+    # a surface two pairs share (one target mesh) is one object, and is rewritten once
+    entries = {id(e): e for _, e in itertools.chain(mesh_surfaces(out), layer_meshes(out))}
+    for entry in entries.values():
+        entry["file"] = os.path.relpath(entry["file"], base)  # type: ignore[index]
     return out

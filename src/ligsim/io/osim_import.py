@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import re
 import xml.etree.ElementTree as ET
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, overload
@@ -470,7 +471,7 @@ def _forces(model: ET.Element, frames: _Frames, doc: dict, report: ImportReport)
 
 
 def _unmapped_parts(model: ET.Element, report: ImportReport,
-                    mapped_geometry: set[str] = frozenset()) -> None:  # type: ignore[assignment]
+                    mapped_geometry: Collection[str] = ()) -> None:
     """List constraints, contact geometry no pair uses, controllers, probes, components."""
     for tag in ("ConstraintSet", "ContactGeometrySet", "ControllerSet", "ProbeSet"):
         for c in _objects(model, tag):

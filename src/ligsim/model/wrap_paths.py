@@ -21,7 +21,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from ligsim.geometry.wrapping import wrap_segment
-from ligsim.model.model import Structure
+from ligsim.model.model import Model, Structure
 
 __all__ = ["with_ellipsoid_discretization", "wrap_corrections", "wrap_corrections_and_jacobian"]
 
@@ -103,15 +103,13 @@ def wrap_corrections_and_jacobian(structure: Structure, params: Params,
     return f(q), jax.jacfwd(f)(q)
 
 
-def with_ellipsoid_discretization(model: Any, discretization: str) -> Any:
+def with_ellipsoid_discretization(model: Model, discretization: str) -> Model:
     """``model`` with every ellipsoid wrap surface in ``discretization``.
 
     ``"opensim"`` (OpenSim's polyline and stopped iterations: its lengths to 1e-6, what
     ``ligsim model import`` gives) or ``"smooth"`` (exact tangent points and arc: smooth
     and reverse-differentiable). Mesh arrays are reused; no file is read.
     """
-    from ligsim.model.model import Model
-
     doc = model.to_dict()
     for surface in (doc.get("wraps") or {}).values():
         if surface.get("type") == "ellipsoid":

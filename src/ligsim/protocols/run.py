@@ -318,8 +318,10 @@ def _tolerances(protocol: ProtocolSpec, force: float | None,
                 moment: float | None) -> tuple[float, float]:
     """The caller's tolerances, else the protocol's, else the default (N, N·m)."""
     given = protocol.tolerances
-    return (force or (given.force if given else _DEFAULT_TOLERANCE),
-            moment or (given.moment if given else _DEFAULT_TOLERANCE))
+    default_force, default_moment = ((given.force, given.moment) if given else
+                                     (_DEFAULT_TOLERANCE, _DEFAULT_TOLERANCE))
+    return (default_force if force is None else force,
+            default_moment if moment is None else moment)
 
 
 def run_protocol(
