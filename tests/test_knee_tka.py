@@ -32,8 +32,16 @@ def models():
 
 
 @pytest.fixture(scope="module")
-def nominal(models):
-    return K.squat(models["balanced"], FLEX, variant="balanced")
+def study():
+    """The whole reproduction on FLEX (what `ligsim reproduce knee-tka` runs, fewer frames)."""
+    assert np.array_equal(K.flexion_grid(FLEX.size), FLEX)
+    return K.run_study(FLEX.size)
+
+
+@pytest.fixture(scope="module")
+def nominal(study):
+    """The balanced squat on FLEX: the study's own (``K.squat(balanced, FLEX)``)."""
+    return study["squats"]["balanced"]
 
 
 def _params(model):
@@ -149,8 +157,8 @@ def test_inverse_problem_recovers_the_stiffness_of_a_strain_change(models, nomin
     assert K.stiffness_for_strain_change(m, nominal, "LCL", K.US_STRAIN_ERROR["LCL"]) is None
 
 
-def test_slack_lcl_of_the_lax_knee_has_no_us_stiffness(models):
-    lax = K.squat(models["lax"], FLEX, variant="lax")
+def test_slack_lcl_of_the_lax_knee_has_no_us_stiffness(models, study):
+    lax = study["squats"]["lax"]
     assert np.all(lax.ligament_force("LCL") == 0.0)
     assert K.stiffness_for_strain_change(models["lax"], lax, "LCL", 0.0057) is None
 
@@ -250,12 +258,6 @@ def test_kinematics_csv_rules(tmp_path, changes, message):
     with pytest.raises(LigError) as err:
         K.read_kinematics_csv(path)
     assert str(err.value) == f"{path}: {message}"
-
-
-@pytest.fixture(scope="module")
-def study():
-    """The whole reproduction on FLEX (what `ligsim reproduce knee-tka` runs, fewer frames)."""
-    return K.run_study(FLEX.size)
 
 
 def test_reproduce_writes_tables_figures_report(study, tmp_path):

@@ -107,10 +107,18 @@ def random_poses(defaults: np.ndarray, n: int, seed: int = 0) -> np.ndarray:
     return defaults + np.vstack([main, lift])
 
 
-def _chunked(f, poses: np.ndarray) -> np.ndarray:
-    """``f`` over ``poses`` in batches of :data:`CHUNK`, concatenated."""
-    return np.concatenate([np.asarray(f(poses[i:i + CHUNK]))
-                           for i in range(0, len(poses), CHUNK)])
+def _chunked(f, poses: np.ndarray) -> tuple[np.ndarray, ...]:
+    """Each output of ``f`` over ``poses`` in batches of :data:`CHUNK`, concatenated.
+
+    The last batch is padded to :data:`CHUNK` with its last pose (then dropped), so that
+    ``f`` compiles for one batch shape only.
+    """
+    n = len(poses)
+    padded = np.concatenate([poses, np.repeat(poses[-1:], -n % CHUNK, axis=0)])
+    parts = [f(padded[i:i + CHUNK]) for i in range(0, len(padded), CHUNK)]
+    parts = [p if isinstance(p, tuple) else (p,) for p in parts]
+    return tuple(np.concatenate([np.asarray(p[k]) for p in parts])[:n]
+                 for k in range(len(parts[0])))
 
 
 def compare(n_poses: int, seed: int = 0, tmp: Path | None = None) -> dict:
@@ -127,19 +135,17 @@ def compare(n_poses: int, seed: int = 0, tmp: Path | None = None) -> dict:
     geometry = jax.jit(jax.vmap(lambda q: element_geometry(s, p, q)))
     # In chunks of 50: forward-mode Jacobians through 298 fan samples per wrap need about
     # 50 MB per pose (500 poses at once ran out of memory).
-    parts = [geometry(full[i:i + CHUNK]) for i in range(0, len(full), CHUNK)]
-    lengths = np.concatenate([np.asarray(x[0]) for x in parts])
-    arms = np.concatenate([np.asarray(x[1]) for x in parts])
+    lengths, arms = _chunked(geometry, full)[:2]
     lengths, arms = lengths[:, order], arms[:, order][:, :, cols]
     corrections = jax.jit(jax.vmap(lambda q: wrap_corrections(s, p, q)))
-    extra = _chunked(corrections, full)[:, order]
+    extra = _chunked(corrections, full)[0][:, order]
     # ligsim's own central difference flags a polyline count change inside the step.
     # Every shifted pose (coordinate k, +STEP then -STEP) in one stream of chunks.
     batch = jax.jit(jax.vmap(lambda q: element_lengths(s, p, q)))
     shifts = np.zeros((len(KNEE), 2, 1, full.shape[1]))
     for k in range(len(KNEE)):
         shifts[k, :, 0, cols[k]] = (STEP, -STEP)
-    shifted = _chunked(batch, (full + shifts).reshape(-1, full.shape[1]))
+    shifted = _chunked(batch, (full + shifts).reshape(-1, full.shape[1]))[0]
     shifted = shifted.reshape(len(KNEE), 2, len(full), -1)[..., order]
     own_fd = -np.moveaxis(shifted[:, 0] - shifted[:, 1], 0, -1) / (2 * STEP)
     ref_l = np.stack([ref.lengths(q) for q in poses])
