@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import itertools
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pandas as pd
@@ -206,17 +205,20 @@ def _noise_free(model, factors):
 
 
 def test_implicit_gradient_matches_finite_differences(model):
+    # The Jacobian the identification uses (a._value_jacobian), in the optimiser's log
+    # variable of the strength coefficient: d/dlog v = v d/dv, central step 1e-5 in log v.
     names = a.identification_parameters(model)
     ev = a.EndOfRamp(model)
-    phi = jnp.asarray(a.to_internal(names, a.parameter_values(model, names)))
-    f = lambda p: ev(a.build_params(model, names, a.from_internal(names, p)))[0]  # noqa: E731
-    jac = np.asarray(jax.jacfwd(f)(phi))
+    values = np.asarray(a.parameter_values(model, names), float)
+    jac = np.asarray(a._value_jacobian(ev, model, names)(jnp.asarray(values))[0])
     i = names.index(a.STRENGTH)
+    assert not names[i].endswith("reference_strain")   # log-scaled (a.to_internal)
+    f = lambda v: np.asarray(ev(a.build_params(model, names, jnp.asarray(v)))[0])  # noqa: E731
     h = 1e-5
-    e = np.zeros(len(names))
-    e[i] = h
-    fd = (np.asarray(f(phi + e)) - np.asarray(f(phi - e))) / (2 * h)
-    np.testing.assert_allclose(jac[:, i], fd, rtol=1e-4, atol=1e-8)
+    up, down = values.copy(), values.copy()
+    up[i], down[i] = values[i] * np.exp(h), values[i] * np.exp(-h)
+    fd = (f(up) - f(down)) / (2 * h)
+    np.testing.assert_allclose(jac[:, i] * values[i], fd, rtol=1e-4, atol=1e-8)
 
 
 def test_identification_recovers_generating_parameters(model, tmp_path):
