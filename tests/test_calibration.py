@@ -255,11 +255,10 @@ def test_recovers_ankle_torque_strength_factors():
     base = np.tile(np.asarray(model.params["coordinate_value"]), (len(grid), 1))
     base[:, index] = grid
 
-    def torques(params):
+    def torques(params):   # (pose, dof) flattened, poses outer: the channels' order
         slack = slack_lengths(st, params)
-        q = jnp.asarray(base)
-        return jnp.concatenate([element_generalized_forces(st, params, qi, slack)[
-            jnp.asarray(index)] for qi in q])
+        pose = jax.vmap(lambda qi: element_generalized_forces(st, params, qi, slack))
+        return pose(jnp.asarray(base))[:, jnp.asarray(index)].reshape(-1)
 
     true = apply_values(model, groups, jnp.asarray([1.4, 0.7]))
     data = np.asarray(torques(true))
