@@ -94,6 +94,12 @@ def test_damped_step_solves_the_normal_equations(unknowns):
     assert not np.all(np.isfinite(np.asarray(bad)))  # the line search rejects it
 
 
+def _cached(equilibrium, array) -> bool:
+    """Whether ``array`` itself has a device copy (ids of dead arrays are reused)."""
+    hit = equilibrium._ON_DEVICE.get(id(array))
+    return hit is not None and hit[0]() is array
+
+
 def test_read_only_params_are_sent_to_the_device_once():
     import gc
 
@@ -106,12 +112,15 @@ def test_read_only_params_are_sent_to_the_device_once():
     changed = {**model.params, "law_stiffness": np.array(model.params["law_stiffness"]) * 2}
     moved = equilibrium._device_params(changed)  # a writeable (per-call) array is not cached
     np.testing.assert_array_equal(moved["law_stiffness"], changed["law_stiffness"])
-    assert id(changed["law_stiffness"]) not in equilibrium._ON_DEVICE
+    assert not _cached(equilibrium, changed["law_stiffness"])
     assert moved["law_force"] is first["law_force"]
     ident = id(model.params["law_stiffness"])
+    assert _cached(equilibrium, model.params["law_stiffness"])
     del model, first, again, changed, moved
     gc.collect()
-    assert ident not in equilibrium._ON_DEVICE  # dropped with its array
+    # Dropped with its array (an entry now under that id is another, live array's).
+    hit = equilibrium._ON_DEVICE.get(ident)
+    assert hit is None or hit[0]() is not None
 
 
 def test_params_sent_inside_a_trace_are_not_cached():
@@ -124,6 +133,6 @@ def test_params_sent_inside_a_trace_are_not_cached():
     for v in params.values():
         v.flags.writeable = False  # read-only, as a model's, but never sent outside a trace
     jax.jit(lambda x: x + equilibrium._device_params(params)["law_stiffness"].sum())(1.0)
-    assert not any(id(v) in equilibrium._ON_DEVICE for v in params.values())
+    assert not any(_cached(equilibrium, v) for v in params.values())
     assert float(jax.jit(lambda x: x * equilibrium._device_params(params)["law_stiffness"][0])(
         1.0)) == float(params["law_stiffness"][0])
