@@ -7,6 +7,8 @@ compiles once (~1-2 min on 2 cores) and then runs in seconds.
 
 from __future__ import annotations
 
+import dataclasses
+
 import jax.numpy as jnp
 import numpy as np
 import pandas as pd
@@ -32,16 +34,15 @@ def models():
 
 
 @pytest.fixture(scope="module")
-def study():
-    """The whole reproduction on FLEX (what `ligsim reproduce knee-tka` runs, fewer frames)."""
-    assert np.array_equal(K.flexion_grid(FLEX.size), FLEX)
-    return K.run_study(FLEX.size)
+def nominal(models):
+    return K.squat(models["balanced"], FLEX, variant="balanced")
 
 
 @pytest.fixture(scope="module")
-def nominal(study):
-    """The balanced squat on FLEX: the study's own (``K.squat(balanced, FLEX)``)."""
-    return study["squats"]["balanced"]
+def study(nominal):
+    """The whole reproduction on FLEX (what `ligsim reproduce knee-tka` runs, fewer frames),
+    reusing the nominal balanced squat."""
+    return K.run_study(FLEX.size, squats={"balanced": nominal})
 
 
 def _params(model):
@@ -258,6 +259,14 @@ def test_kinematics_csv_rules(tmp_path, changes, message):
     with pytest.raises(LigError) as err:
         K.read_kinematics_csv(path)
     assert str(err.value) == f"{path}: {message}"
+
+
+def test_study_refuses_a_squat_it_would_not_solve(nominal):
+    wrong = dataclasses.replace(nominal, flexion=nominal.flexion[:3])
+    with pytest.raises(LigError) as err:
+        K.run_study(FLEX.size, squats={"balanced": wrong})
+    assert str(err.value) == ("knee-tka: squats: 'balanced' must be the nominal squat of a "
+                              "variant in ['balanced', 'lax'] over flexion_grid(6)")
 
 
 def test_reproduce_writes_tables_figures_report(study, tmp_path):

@@ -27,6 +27,7 @@ References
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import partial
 from pathlib import Path
@@ -826,14 +827,24 @@ def post_cam_engagement_deg(result: Squat) -> float | None:
 
 
 def run_study(frames: int = FRAMES, variants: tuple[str, ...] = tuple(VARIANTS),
-              fit: bool = True) -> dict[str, Any]:
-    """Every result of the reproduction, in memory (``ligsim reproduce knee-tka`` writes it)."""
+              fit: bool = True, squats: Mapping[str, Squat] | None = None) -> dict[str, Any]:
+    """Every result of the reproduction, in memory (``ligsim reproduce knee-tka`` writes it).
+
+    ``squats``: nominal squats already solved (variant -> :func:`squat` of that variant's
+    bundled model over ``flexion_grid(frames)``), reused instead of solved again.
+    """
     import time
 
     t0 = time.perf_counter()
     flex = flexion_grid(frames)
-    models = {v: load_variant(v) for v in variants}
-    squats = {v: squat(models[v], flex, variant=v) for v in variants}
+    given = dict(squats or {})
+    for v, s in given.items():
+        if (v not in variants or s.variant != v or s.theta.any()
+                or not np.array_equal(s.flexion, np.radians(flex))):
+            raise LigError(f"knee-tka: squats: {v!r} must be the nominal squat of a variant "
+                           f"in {list(variants)} over flexion_grid({frames})")
+    models = {v: given[v].model if v in given else load_variant(v) for v in variants}
+    squats = {v: given.get(v) or squat(models[v], flex, variant=v) for v in variants}
     t_squat = time.perf_counter()
     sens = {v: sensitivity(models[v], squats[v]) for v in variants}
     t_sens = time.perf_counter()
