@@ -49,7 +49,7 @@ FLEXION_DEG = K.flexion_grid()
 #: Tibiofemoral DOFs whose squat means are analysed (Grood-Suntay, deg and mm).
 DOFS = tuple(K.KINEMATICS)
 
-_LOADED: dict[str, Any] = {}  # per process: the model, its parameter set, nominal poses
+_LOADED: dict[str, Any] = {}  # per process: the model, its parameter set, nominal squat, poses
 
 
 class KneeSquatSobol:
@@ -93,7 +93,8 @@ def _nominal():
     if not _LOADED:
         model = K.load_variant("balanced")
         nominal = K.squat(model, FLEXION_DEG, variant="balanced")
-        _LOADED.update(model=model, plist=K.parameter_set(model), x0=K._solution(nominal))
+        _LOADED.update(model=model, plist=K.parameter_set(model), squat=nominal,
+                       x0=K._solution(nominal))
     return _LOADED["model"], _LOADED["plist"], _LOADED["x0"]
 
 
