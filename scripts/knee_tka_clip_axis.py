@@ -19,6 +19,7 @@ import yaml
 import ligsim
 from ligsim.io.yaml_model import bundled_models, load_model
 from ligsim.studies import knee_tka as K
+from ligsim.studies.knee_tka_diagnosis import largest_changes
 
 ligsim.configure()
 INSERT_UP = [0, 1, 0]   # the insert's top-plane normal in the bundled files
@@ -32,16 +33,6 @@ def fixed_axis_model(variant: str, folder: Path):
     path = folder / f"knee-tka-{variant}-clip-axis.yaml"
     path.write_text(yaml.safe_dump(doc, sort_keys=False))
     return load_model(path)
-
-
-def largest_changes(a, b, keys):
-    """Per column, the largest |b - a| over rows both tables hold, with where it is."""
-    both = a.merge(b, on=keys, suffixes=("_a", "_b"))
-    out = {}
-    for col in K.KINEMATICS:
-        d = (both[f"{col}_b"] - both[f"{col}_a"]).abs()
-        out[col] = (round(float(d.max()), 4), *both.loc[d.idxmax(), keys].tolist())
-    return out
 
 
 with tempfile.TemporaryDirectory() as tmp:

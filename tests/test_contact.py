@@ -29,7 +29,7 @@ from ligsim.contact import (
     signed_distance,
     stiffness_to_si,
 )
-from ligsim.contact.compile import point_spheres
+from ligsim.contact.compile import clip_options, point_spheres
 from ligsim.contact.pairs import point_overlaps, sphere_plane_pressure_force
 from ligsim.io.mesh import read_mesh, read_meshes
 from ligsim.model.spec import ModelSpec
@@ -348,10 +348,10 @@ def _j_weights(surface_b, x, **clip):
     """Clip weights of the J-condyle's two arcs against ``surface_b`` at ball pose ``x``."""
     spec = _spec({**_j_condyle(), "blend": 1.0, **clip}, surface_b)
     static, params = compile_contacts(spec, BODIES, MM)
-    _, ia, ib, _, _, blend, node_b = static[0]
+    _, ia, ib, _, _, clip, node_b = static[0]
     rot, pos = _Energy.poses(jnp.asarray(x))
     _, weight = point_overlaps(point_spheres(params, "c"), node_b, params, (rot[ia], pos[ia]),
-                               (rot[ib], pos[ib]), blend=blend)
+                               (rot[ib], pos[ib]), **clip_options(clip))
     return np.asarray(weight)
 
 
@@ -392,6 +392,115 @@ def test_clip_axis_errors_name_the_field():
         assert str(err.value) == (
             "<model>: contacts.c.surface_a.clip_axis: must be a nonzero direction [x, y, z] "
             f"in body_b's frame, with method point; got {bad!r}")
+
+
+@pytest.mark.parametrize("flexion_deg", [0.0, 30.0, 59.0, 60.0, 61.0, 90.0, 110.0])
+def test_j_curve_condyle_as_one_cap_solid_on_plane_follows_the_arc_in_contact(flexion_deg):
+    # The closed form of the gate test above, with the arcs as one solid (clip: cap): one
+    # contact whose overlap is the J-curve's true 0.5 mm at every flexion, the tangency too.
+    r1, r2, t = 36.0, 18.0, math.radians(60)
+    phi, delta = math.radians(flexion_deg), 0.5
+    z1 = r1 - delta if phi < t else r2 + (r1 - r2) * math.cos(phi - t) - delta
+    energy = _Energy(_spec({**_j_condyle(), "clip": "cap"},
+                           {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]}))
+    x = jnp.array([0.0, 0.0, z1 * MM, phi, 0.0, 0.0])
+    k_si = stiffness_to_si(K_SEED, TAU, MM)
+    assert float(energy(x)) == pytest.approx(k_si * (delta * MM) ** (TAU + 1) / (TAU + 1),
+                                             rel=1e-9)
+    assert -float(energy.grad(x)[2]) == pytest.approx(K_SEED * delta**TAU, rel=1e-9)
+
+
+def _deepest_by_search(centre, radius, point, normal, dish_centre, dish_radius):
+    """Brute force: the deepest point of ball ∩ {(x - point)·normal <= 0} in a spherical
+    dish, by a 1-degree grid over the sphere refined to 0.005 degrees, and a 0.001-degree
+    grid over the clip circle (numpy; the candidates of a convex depth's maximum)."""
+    def depth(x):
+        return np.linalg.norm(x - dish_centre, axis=-1) - dish_radius
+
+    def on_sphere(th, ph):
+        return centre + radius * np.stack([np.sin(th) * np.cos(ph), np.sin(th) * np.sin(ph),
+                                           np.cos(th)], axis=-1)
+
+    th, ph = np.meshgrid(np.radians(np.arange(0, 180.5, 1.0)), np.radians(np.arange(0, 360, 1.0)))
+    best = -np.inf
+    for _ in range(2):
+        x = on_sphere(th, ph)
+        d = np.where((x - point) @ normal <= 0, depth(x), -np.inf)
+        i = np.unravel_index(np.argmax(d), d.shape)
+        best = max(best, d[i])
+        t0, p0 = th[i], ph[i]
+        th, ph = np.meshgrid(t0 + np.radians(np.arange(-2, 2, 0.005)),
+                             p0 + np.radians(np.arange(-2, 2, 0.005)))
+    offset = (centre - point) @ normal
+    o, rho = centre - offset * normal, math.sqrt(max(radius**2 - offset**2, 0.0))
+    e1 = np.cross(normal, [1.0, 0.0, 0.0] if abs(normal[0]) < 0.9 else [0.0, 1.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(normal, e1)
+    a = np.radians(np.arange(0, 360, 0.001))[:, None]
+    return max(best, depth(o + rho * (np.cos(a) * e1 + np.sin(a) * e2)).max())
+
+
+@pytest.mark.parametrize("pose", [
+    (0.0, 0.0, -1.7, 60.0, 0.0, 0.0), (0.0, 0.4, -1.7, 60.0, 0.0, 0.0),
+    (0.0, -0.4, -1.7, 60.0, 0.0, 0.0), (1.5, 0.2, -1.6, 58.0, 3.0, 0.0),
+    (-2.0, -0.3, -1.8, 62.0, -4.0, 5.0), (0.5, 0.0, -1.5, 95.0, 2.0, -3.0)])
+def test_cap_overlap_is_the_deepest_point_of_the_clipped_spheres(pose):
+    # Independent check of clip: cap in a congruent dish (R 37.2 against the condyle's
+    # R 36 / 18): its overlap equals a brute-force search of the J-curve solid's deepest
+    # point, off the midline (ML shift, VV and IE turns) and across the tangency (60 deg).
+    from ligsim.contact.pairs import cap_overlaps
+
+    x_mm, y_mm, z_mm, flex, vv, ie = pose   # mm, and a rotation vector in degrees
+    dish = {"type": "sphere", "center": [0, 0, 0], "radius": 37.2, "invert": True}
+    static, params = compile_contacts(_spec({**_j_condyle(), "clip": "cap"}, dish), BODIES, MM)
+    x = jnp.array([x_mm * MM, y_mm * MM, z_mm * MM, *np.radians([flex, vv, ie])])
+    rot, pos = _Energy.poses(x)
+    spheres = point_spheres(params, "c")
+    got, _ = cap_overlaps(spheres, static[0][6], params, (rot[1], pos[1]), (rot[0], pos[0]))
+    r, p = np.asarray(rot[1]), np.asarray(pos[1])
+    for i in range(2):
+        centre = r @ np.asarray(spheres["centers"][i]) + p
+        point = r @ np.asarray(spheres["gate_point"][i, 0]) + p
+        normal = r @ np.asarray(spheres["gate_normal"][i, 0])
+        want = _deepest_by_search(centre / MM, float(spheres["radii"][i]) / MM, point / MM,
+                                  normal, np.zeros(3), 37.2)
+        assert float(got[i]) / MM == pytest.approx(want, abs=2e-5)
+
+
+def test_cap_energy_is_convex_where_the_gate_blend_folds():
+    # The distal arc 0.5 mm into a congruent dish at the tangency flexion, slid +-3 mm
+    # along AP: the cap energy's second differences stay positive; the gate blend's do
+    # not (the fold that stalled knee-tka-passive, session 13).
+    dish = {"type": "sphere", "center": [0, 0, 0], "radius": 37.2, "invert": True}
+    ys = np.linspace(-3.0, 3.0, 301) * MM
+
+    def second_differences(surface_a):
+        e = _Energy(_spec(surface_a, dish))
+        v = np.array([float(e(jnp.array([0.0, y, -1.7 * MM, math.radians(60.0), 0, 0])))
+                      for y in ys])
+        return np.diff(v, 2) / (ys[1] - ys[0]) ** 2
+
+    assert second_differences({**_j_condyle(), "clip": "cap"}).min() > 0
+    assert second_differences({**_j_condyle(), "blend": 1.0}).min() < 0
+
+
+def test_clip_errors_name_the_field():
+    plane = {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]}
+    path = "<model>: contacts.c.surface_a"
+    cases = [
+        ({**_j_condyle(), "clip": "soft"},
+         f"{path}.clip: must be one of gate, cap (cap with method point); got 'soft'"),
+        ({**_j_condyle(), "clip": "cap", "clip_axis": [0, 0, 1]},
+         f"{path}.clip_axis: applies to clip gate, not cap; got [0, 0, 1]"),
+        ({"type": "intersection", "clip": "cap", "parts": [
+            BALL, {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]},
+            {"type": "plane", "point": [0, 0, 0], "normal": [0, 1, 0]}]},
+         f"{path}: clip cap takes at most one clip plane per sphere; got 2"),
+    ]
+    for surface, text in cases:
+        with pytest.raises(ModelError) as err:
+            compile_contacts(_spec(surface, plane), BODIES, MM)
+        assert str(err.value) == text
 
 
 # -------------------------------------------------------------------- pressure method --

@@ -440,7 +440,9 @@ def _stalls(variant, case):
     return pytest.param(variant, case, marks=pytest.mark.xfail(strict=True, reason=(
         f"NOT computed (issue 14, session 5): {variant} {case} does not converge, at once "
         "or ramped, even with the natural monotonicity test; session 13: the branch ends in "
-        "a fold made by a condyle arc's clip blend (scripts/knee_tka_passive_stall.py)")))
+        "a fold made by a condyle arc's clip blend (scripts/knee_tka_passive_stall.py); "
+        "session 14: the arcs as one exact solid (clip: cap) stall the neutral case too "
+        "(scripts/knee_tka_clip_cap.py)")))
 
 
 @pytest.mark.parametrize(("variant", "case"), [

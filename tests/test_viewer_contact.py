@@ -42,6 +42,35 @@ def test_point_contact_marker_is_the_touch_point_with_the_law_force():
     np.testing.assert_allclose(layer.values[:, 0], K * overlap_mm**TAU, rtol=1e-12)
 
 
+def test_cap_pair_markers_carry_its_one_contact_at_the_deepest_point():
+    # A J-curve-like solid (clip: cap): the half-ball x <= 0 of radius R and the half-ball
+    # x >= 0 of radius R/2 tangent inside it at its bottom, pressed into the floor. One
+    # contact: its force K δ^τ sits on one marker, at the solid's deepest point (0, -δ, 0)
+    # in ground, and the markers sum to the pair's normal force.
+    from ligsim.contact import contact_forces
+    from ligsim.model.kinematics import body_poses
+
+    doc = _ball("point")
+    doc["contacts"]["floor"]["surface_a"] = {"type": "union", "clip": "cap", "parts": [
+        {"type": "intersection", "parts": [
+            {"type": "sphere", "center": [0, 0, 0], "radius": R},
+            {"type": "plane", "point": [0, 0, 0], "normal": [1, 0, 0]}]},
+        {"type": "intersection", "parts": [
+            {"type": "sphere", "center": [0, -R / 2, 0], "radius": R / 2},
+            {"type": "plane", "point": [0, 0, 0], "normal": [-1, 0, 0]}]}]}
+    model = Model.from_spec(doc)
+    overlap_mm = np.array([0.0, 0.5, 1.0])
+    q = 1e-3 * (R - overlap_mm)[:, None]
+    (layer,) = contact_layers(model, q)
+    np.testing.assert_allclose(layer.values.sum(axis=1), K * overlap_mm**TAU, rtol=1e-12)
+    assert np.all(np.count_nonzero(layer.values[1:], axis=1) == 1)
+    hit = layer.points[2, np.argmax(layer.values[2])]
+    np.testing.assert_allclose(hit, [0.0, -1e-3, 0.0], atol=1e-12)
+    body_r, body_p = body_poses(model.structure, model.params, q[2])
+    _, normal = contact_forces(model.structure.contacts, model.params, body_r, body_p)
+    assert float(normal[0]) == pytest.approx(K * 1.0**TAU, rel=1e-12)
+
+
 def test_pressure_markers_integrate_to_the_closed_form_force():
     model = Model.from_spec(_ball("pressure"))
     overlap_mm = 0.8

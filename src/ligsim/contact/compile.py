@@ -18,17 +18,23 @@ A pair reads (file units)::
         exponent: 2.2
         method: point                # optional once ContactPair has it; default point
 
-``surface_a`` may also carry ``sample_spacing`` (length; pressure method), ``blend``
-(length; smooth clip width of point-method spheres clipped by planes) and ``clip_axis``
-(a direction in ``body_b``'s frame along which those clips read the contact point, in
-place of B's local normal: :func:`ligsim.contact.pairs.point_overlaps`). The exponent is
-static (fixed at compile time); the stiffness and all geometry are differentiable.
+``surface_a`` may also carry ``sample_spacing`` (length; pressure method) and, for
+point-method spheres clipped by planes, ``clip``: ``gate`` (the default; each sphere is
+its own contact, counted while its contact point is kept, with a smooth ``blend`` width
+and an optional ``clip_axis``, a direction in ``body_b``'s frame along which the contact
+point is read in place of B's local normal) or ``cap`` (the clipped spheres are one solid
+with one contact at its deepest point, one clip plane per sphere: exact, and no clip
+weight whose energy can fold; ``blend`` is then the width of overlap over which the
+maximum over the spheres is smoothed; :func:`ligsim.contact.pairs.cap_overlaps`). The
+exponent is static (fixed at compile time); the stiffness and all geometry are
+differentiable.
 
 Knee recipes for the point method (each tested in ``tests/test_contact.py``):
 
 - insert: ``intersection`` of the top plane (normal up) and one inverted sphere per dish;
 - condyle: a sphere, or a J-curve as the ``union`` of a distal and a posterior sphere, each
-  ``intersection``-clipped by the plane through the distal centre and the tangency line;
+  ``intersection``-clipped by the plane through the distal centre and the tangency line,
+  with ``clip: cap``;
 - trochlear groove: an inverted torus about the flexion axis (``major_radius`` = sagittal
   radius of the groove floor + coronal radius, ``minor_radius`` = coronal radius), with
   the patellar dome as a sphere on the patella (body A);
@@ -68,6 +74,7 @@ from ligsim.contact.surfaces import (
 )
 
 __all__ = [
+    "clip_options",
     "compile_contacts",
     "contact_energy",
     "contact_forces",
@@ -77,6 +84,7 @@ __all__ = [
 
 Array = Any
 METHODS = ("point", "pressure", "elastic_foundation")
+CLIPS = ("gate", "cap")
 EF = "elastic_foundation"
 
 
@@ -107,9 +115,13 @@ def _sphere_parts(node: Node, source: str, path: str) -> list[tuple[str, list[No
     )
 
 
-def _point_arrays(node: Node, p: dict, source: str, path: str) -> dict[str, np.ndarray]:
+def _point_arrays(node: Node, p: dict, source: str, path: str,
+                  clip: str) -> dict[str, np.ndarray]:
     parts = _sphere_parts(node, source, path)
     g = max((len(planes) for _, planes in parts), default=0)
+    if clip == "cap" and g > 1:
+        raise ModelError(f"{source}: {path}: clip cap takes at most one clip plane per "
+                         f"sphere; got {g}")
     m = len(parts)
     out = {"centers": np.zeros((m, 3)), "radii": np.zeros(m), "gate_point": np.zeros((m, g, 3)),
            "gate_normal": np.zeros((m, g, 3)), "gate_mask": np.zeros((m, g))}
@@ -137,6 +149,24 @@ def _clip_axis(surface: dict, method: str, source: str, path: str) -> np.ndarray
         raise ModelError(f"{source}: {path}.clip_axis: must be a nonzero direction [x, y, z] "
                          f"in body_b's frame, with method point; got {value!r}")
     return vec / np.linalg.norm(vec)
+
+
+def _clip(surface: dict, method: str, scale: float, source: str,
+          path: str) -> tuple[str, float]:
+    """``(mode, blend width in m)`` of a pair's clipped spheres."""
+    mode = surface.get("clip", "gate")
+    if mode not in CLIPS or (mode == "cap" and method != "point"):
+        raise ModelError(f"{source}: {path}.clip: must be one of {', '.join(CLIPS)} (cap "
+                         f"with method point); got {mode!r}")
+    if mode == "cap" and "clip_axis" in surface:
+        raise ModelError(f"{source}: {path}.clip_axis: applies to clip gate, not cap; got "
+                         f"{surface['clip_axis']!r}")
+    return mode, _length_option(surface, "blend", scale, source, path)
+
+
+def clip_options(clip: tuple[str, float]) -> dict[str, Any]:
+    """Keywords of :func:`~ligsim.contact.pairs.point_overlaps` for a compiled ``clip``."""
+    return {"blend": clip[1], "cap": clip[0] == "cap"}
 
 
 def point_spheres(params: Mapping[str, Array], name: str) -> dict[str, Array]:
@@ -177,7 +207,8 @@ def compile_contacts(
     -------
     static : tuple
         One hashable entry per pair:
-        ``(name, body_a, body_b, method, exponent, blend, node_b)``, or for an
+        ``(name, body_a, body_b, method, exponent, clip, node_b)`` with ``clip`` the
+        ``(mode, blend width in m)`` of :func:`clip_options`, or for an
         ``elastic_foundation`` pair the entry of
         :func:`~ligsim.contact.ef_pairs.compile_ef_pair` (method at index 3 as well).
     params : dict of numpy arrays
@@ -205,10 +236,10 @@ def compile_contacts(
         node_b, pb, _ = compile_surface(pair.surface_b, key=f"contact.{name}.b",
                                         path=f"{path}.surface_b", **kw)
         params.update(pb)
-        blend = _length_option(pair.surface_a, "blend", length_scale, source, f"{path}.surface_a")
+        clip = _clip(pair.surface_a, method, length_scale, source, f"{path}.surface_a")
         axis = _clip_axis(pair.surface_a, method, source, f"{path}.surface_a")
         if method == "point":
-            arrays = _point_arrays(node_a, pa, source, f"{path}.surface_a")
+            arrays = _point_arrays(node_a, pa, source, f"{path}.surface_a", clip[0])
             if axis is not None:
                 arrays["clip_axis"] = axis
             stiffness.append(pair.stiffness / length_scale**tau)
@@ -223,7 +254,7 @@ def compile_contacts(
             stiffness.append(pair.stiffness / length_scale ** (tau + 2.0))
         params.update({f"contact.{name}.a.{k}": v for k, v in arrays.items()})
         static.append((name, body_index[pair.body_a], body_index[pair.body_b], method, tau,
-                       blend, node_b))
+                       clip, node_b))
     if static:
         params["contact_stiffness"] = np.asarray(stiffness, dtype=float)
     return tuple(static), params
@@ -399,14 +430,14 @@ def _pair_terms(entry: tuple, i: int, params: Mapping[str, Array], body_r: Array
         ia, ib = entry[1], entry[2]
         ef_args = (entry, params, (body_r[ia], body_p[ia]), (body_r[ib], body_p[ib]))
         return ef_pair_energy, _ef_magnitude, ef_args, {}
-    name, ia, ib, method, tau, blend, node_b = entry
+    name, ia, ib, method, tau, clip, node_b = entry
     pose_a, pose_b = (body_r[ia], body_p[ia]), (body_r[ib], body_p[ib])
     k = params["contact_stiffness"][i]
     pre = f"contact.{name}.a."
     if method == "point":
         args: tuple[Any, ...] = (point_spheres(params, name), node_b, params, pose_a, pose_b)
         return point_energy, point_force_magnitude, args, {"stiffness": k, "exponent": tau,
-                                                           "blend": blend}
+                                                           **clip_options(clip)}
     args = (params[pre + "points"], params[pre + "weights"], node_b, params, pose_a, pose_b)
     return pressure_energy, pressure_force_magnitude, args, {"stiffness": k, "exponent": tau}
 
@@ -470,12 +501,12 @@ def contact_reports(static: tuple, params: dict[str, Array], body_R: Array,
                                     (body_R[ib], body_p[ib]))["depth"]
             out.append(jnp.max(depth))
             continue
-        name, ia, ib, method, _tau, blend, node_b = entry
+        name, ia, ib, method, _tau, clip, node_b = entry
         pose_a, pose_b = (body_R[ia], body_p[ia]), (body_R[ib], body_p[ib])
         pre = f"contact.{name}.a."
         if method == "point":
             overlap, weight = point_overlaps(point_spheres(params, name), node_b, params,
-                                             pose_a, pose_b, blend=blend)
+                                             pose_a, pose_b, **clip_options(clip))
             out.append(jnp.max(jnp.where(weight > 0, overlap, -jnp.inf)))
         else:
             x = relative_points(params[pre + "points"], pose_a, pose_b)

@@ -13,6 +13,14 @@ tangent stiffness and parameter sensitivities come from autodiff:
     point :math:`c_i - r_i\nabla\mathrm{sdf}_B` lies in the clip region, with an optional
     smooth ``blend`` (m) — this builds J-curve condyles from a distal and a posterior arc.
     Energy :math:`\sum_i g_i\,k\,\delta_i^{\tau+1}/(\tau+1)`.
+    With ``clip: cap`` the spheres and their clips are one solid, with one contact: the
+    overlap is the depth of its deepest point, :math:`\delta = \max_i \delta_i^{cap}`, where
+    a clipped sphere's :math:`\delta_i^{cap}` is its own overlap while its contact point is
+    kept, else that of the deepest point of its clip circle: exact against planes and
+    dishes, and no clip weight to fold. Where two spheres of different radii meet on a clip
+    plane the solid has an edge, and the deepest point can jump between the edge and the
+    other sphere (a kink in the energy), so the maximum may be smoothed over a ``blend``
+    width of overlap (:func:`smooth_max`: exact where the overlaps differ by more, C2).
 
 ``pressure`` — sampled surface against an SDF (any shapes, meshes included).
     Area-weighted points :math:`x_i, w_i` fixed on body A; local pressure
@@ -41,10 +49,12 @@ from ligsim.contact.law import impact_energy, impact_force
 from ligsim.contact.surfaces import Node, signed_distance
 
 __all__ = [
+    "cap_overlaps",
     "point_energy",
     "point_overlaps",
     "pressure_energy",
     "relative_points",
+    "smooth_max",
     "sphere_plane_pressure_force",
 ]
 
@@ -75,6 +85,7 @@ def _gate(distance: Array, mask: Array, blend: float) -> Array:
 def point_overlaps(
     spheres: dict[str, Array], node_b: Node, params: dict[str, Array],
     pose_a: tuple[Array, Array], pose_b: tuple[Array, Array], *, blend: float = 0.0,
+    cap: bool = False,
 ) -> tuple[Array, Array]:
     """Overlap (m) and clip weight (-) of each sphere of body A against surface B.
 
@@ -96,7 +107,11 @@ def point_overlaps(
     pose_a, pose_b : tuple
         ``(R, p)`` of each body in ground.
     blend : float
-        Width (m) of the smooth clip transition; 0 switches sharply.
+        Width (m) of the smooth clip transition; 0 switches sharply. With ``cap``, the
+        width of the smooth maximum over the spheres' overlaps (:func:`smooth_max`).
+    cap : bool
+        The spheres are one solid with one contact (:func:`cap_overlaps`): the result
+        has shape (1,), its deepest overlap, with weight 1.
 
     Returns
     -------
@@ -104,6 +119,9 @@ def point_overlaps(
         Positive while in contact.
     weight : array, shape (m,)
     """
+    if cap:
+        overlaps = cap_overlaps(spheres, node_b, params, pose_a, pose_b)[0]
+        return smooth_max(overlaps, blend)[None], jnp.ones(1)
     sdf = lambda x: signed_distance(node_b, params, x)  # noqa: E731
     centers = relative_points(spheres["centers"], pose_a, pose_b)
     overlap = spheres["radii"] - sdf(centers)
@@ -120,26 +138,102 @@ def point_overlaps(
     return overlap, _gate(dist, spheres["gate_mask"], blend)
 
 
+#: Regularises the direction of the deepest point on a clip circle where B's normal is
+#: perpendicular to the circle's plane (every point of the circle is then as deep).
+_UNIT_EPS = 1e-9
+
+
+def smooth_max(values: Array, width: float) -> Array:
+    """The maximum of ``values`` (shape (m,)), smoothed where two are within ``width``.
+
+    Pairwise ``max(a, b) + (w - |a - b|)³ / (6 w²)`` while ``|a - b| < w``: equal to the
+    maximum where the two differ by ``w`` or more, twice continuously differentiable, and at
+    most ``w / 6`` above it (where they are equal). ``width`` 0 gives the plain maximum.
+    """
+    if width <= 0 or values.shape[0] == 1:
+        return jnp.max(values)
+    out = values[0]
+    for v in values[1:]:
+        gap = jnp.abs(out - v)
+        out = jnp.maximum(out, v) + jnp.where(gap < width, (width - gap) ** 3, 0.0) / (
+            6.0 * width**2)
+    return out
+
+
+def cap_overlaps(
+    spheres: dict[str, Array], node_b: Node, params: dict[str, Array],
+    pose_a: tuple[Array, Array], pose_b: tuple[Array, Array],
+) -> tuple[Array, Array]:
+    r"""Overlap (m) of each clipped sphere's deepest point, and that point in B's frame (m).
+
+    A sphere clipped by one plane is the solid ball ∩ half-space, whose deepest point in B
+    is either the sphere's own contact point :math:`c - r\nabla\mathrm{sdf}_B(c)`, when the
+    clip keeps it, or the deepest point of the clip circle (centre ``o``, radius ``ρ``):
+    :math:`o + ρ\,w`, with ``w`` B's inward normal at ``o`` projected on the circle's plane.
+    Exact where B's depth ``-sdf_B`` is a convex function of the distance to a point or a
+    plane (a plane or a dish, the inverted sphere of an insert), whose maximum over the
+    solid lies on the sphere or on the circle; against a convex B a contact on the flat
+    clip face is not seen. The two meet continuously where the contact point crosses the
+    circle. A sphere whose clip keeps none of it gets overlap ``-r`` (no contact).
+
+    Parameters
+    ----------
+    spheres, node_b, params, pose_a, pose_b
+        As :func:`point_overlaps`; at most one clip plane per sphere.
+
+    Returns
+    -------
+    overlap : array, shape (m,)
+    deepest : array, shape (m, 3)
+    """
+    sdf = lambda x: signed_distance(node_b, params, x)  # noqa: E731
+    grad = jax.vmap(jax.grad(sdf))
+    radii = spheres["radii"]
+    centers = relative_points(spheres["centers"], pose_a, pose_b)
+    overlap = radii - sdf(centers)
+    deepest = centers - radii[:, None] * grad(centers)
+    if spheres["gate_mask"].shape[-1] == 0:
+        return overlap, deepest
+    (ra, _), (rb, _) = pose_a, pose_b
+    used = spheres["gate_mask"][:, 0] > 0.5
+    point = relative_points(spheres["gate_point"][:, 0], pose_a, pose_b)
+    normal = spheres["gate_normal"][:, 0] @ ra.T @ rb
+    offset = jnp.sum((centers - point) * normal, axis=-1)       # centre above its plane
+    circle = centers - offset[:, None] * normal
+    rho = jnp.sqrt(jnp.maximum(radii**2 - offset**2, 0.0))
+    inward = -grad(circle)
+    inward = inward - jnp.sum(inward * normal, axis=-1, keepdims=True) * normal
+    w = inward / jnp.sqrt(jnp.sum(inward**2, axis=-1, keepdims=True) + _UNIT_EPS**2)
+    rim = circle + rho[:, None] * w
+    kept = jnp.sum((deepest - point) * normal, axis=-1) <= 0.0
+    own = kept | ~used
+    overlap = jnp.where(own, overlap, -sdf(rim))
+    overlap = jnp.where(used & (offset >= radii), -radii, overlap)
+    return overlap, jnp.where(own[:, None], deepest, rim)
+
+
 def point_energy(
     spheres: dict[str, Array], node_b: Node, params: dict[str, Array],
     pose_a: tuple[Array, Array], pose_b: tuple[Array, Array], *, stiffness: Array,
-    exponent: float, blend: float = 0.0,
+    exponent: float, blend: float = 0.0, cap: bool = False,
 ) -> Array:
     """Closed-form contact energy (J) of A's spheres on surface B, ``Σ g k δ^(τ+1)/(τ+1)``.
 
     ``stiffness`` k in N/m^τ; other arguments as :func:`point_overlaps`.
     """
-    overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b, blend=blend)
+    overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b,
+                                     blend=blend, cap=cap)
     return jnp.sum(weight * impact_energy(overlap, stiffness, exponent))
 
 
 def point_force_magnitude(
     spheres: dict[str, Array], node_b: Node, params: dict[str, Array],
     pose_a: tuple[Array, Array], pose_b: tuple[Array, Array], *, stiffness: Array,
-    exponent: float, blend: float = 0.0,
+    exponent: float, blend: float = 0.0, cap: bool = False,
 ) -> Array:
     """Sum over A's spheres of the normal force magnitudes ``g k δ^τ`` (N)."""
-    overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b, blend=blend)
+    overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b,
+                                     blend=blend, cap=cap)
     return jnp.sum(weight * impact_force(overlap, stiffness, exponent))
 
 

@@ -240,7 +240,7 @@ def _check_keys(kind: str, d: dict, source: str, path: str) -> None:
     allowed |= {"parts"} if kind in _COMPOSITES else set()
     allowed |= {"file"} if kind == "mesh" else set()
     # Pair-level options, read by ligsim.contact.compile.
-    allowed |= {"sample_spacing", "blend", "clip_axis"}
+    allowed |= {"sample_spacing", "blend", "clip", "clip_axis"}
     extra = sorted(set(d) - allowed)
     if extra:
         raise _fail(source, f"{path}.{extra[0]}", "unknown field", d[extra[0]])

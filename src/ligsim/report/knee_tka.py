@@ -326,7 +326,9 @@ DIAGNOSIS_TEXT = [
 
 
 #: Why manual load cases of the passive protocol stall: measured in session 13 by
-#: scripts/knee_tka_passive_stall.py (lax, external moment); not rerun by the study.
+#: scripts/knee_tka_passive_stall.py (lax, external moment), and the remedies tried in
+#: sessions 13 and 14 (scripts/knee_tka_clip_axis.py, scripts/knee_tka_clip_cap.py); not
+#: rerun by the study.
 STALL_TEXT = [
     "Why a case is NOT COMPUTED (measured for the lax knee's external case by "
     "`scripts/knee_tka_passive_stall.py`, session 13): the stable branch ends where a "
@@ -355,9 +357,32 @@ STALL_TEXT = [
     "numbers are given here). "
     "It moves them by up to 6.62 deg IE and 3.15 mm AP (balanced, internal case, 22 deg) "
     "and 3.62 deg IE (lax, varus, 14.7 deg), because a fixed axis picks the arc without "
-    "regard to how far the condyle has climbed the dish wall. The remedy that keeps both "
-    "is a condyle surface whose two arcs need no clip (a J-curve signed-distance "
-    "surface, not spheres), left for the next session.",
+    "regard to how far the condyle has climbed the dish wall.",
+    "",
+    "Session 14 tried the remedy that would keep both, a condyle whose arcs need no clip "
+    "weight: the model option `clip: cap` makes the two clipped spheres one solid with one "
+    "contact at its deepest point (exact for a sphere clipped by a plane in a dish), with a "
+    "0.002 mm smooth maximum over the two arcs (`scripts/knee_tka_clip_cap.py`; the rule "
+    "for adopting it, stated in the script before its first run: every case converges, no "
+    "squat kinematic moves by more than 0.05 deg or mm, no converged passive one by more "
+    "than 0.1). It fails the rule: the neutral passive case itself stalls (balanced at "
+    "28.29 deg, lax at 29.09 deg) and the squat's first frame moves 0.43 mm in ML. The "
+    "exact solid shows why: two spheres of different radii clipped at one plane are a "
+    "J-curve only on the sagittal midline. On the clip plane the distal sphere's 36 mm "
+    "edge circle stands out of the posterior sphere's 18 mm one, so beside the midline the "
+    "deepest point jumps between that edge and the posterior sphere, a kink in the energy "
+    "(without the smooth maximum the lax neutral case stalls at 14.18 deg, where the two "
+    "arcs' overlaps are equal, 0.0811 mm, with slopes 4 % apart), and past the tangency "
+    "the distal hemisphere's edge, 72 mm wide, digs into the insert's flat top beside the "
+    "dish (the stalls above). With the flat top removed, each condyle against its dish "
+    "sphere alone, the edge becomes the lateral condyle's load-bearing contact and the "
+    "branch folds (lax neutral at 31.65 deg, a positive tangent eigenvalue; the squat "
+    "stalls at 45 deg). The gate clips never see that edge, which is why they converge "
+    "more often. A condyle smooth in 3D needs its posterior part as the distal coronal "
+    "profile turned about the posterior arc's axis (a spindle-torus segment: sagittal "
+    "radius 18 mm, coronal 36 mm, meeting the distal sphere with a common tangent plane "
+    "along the whole clip circle), whose deepest point in a dish has no closed form; it is "
+    "not built. The bundled knees keep the gate clips.",
 ]
 
 

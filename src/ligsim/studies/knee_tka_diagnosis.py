@@ -31,8 +31,15 @@ from ligsim.model.kinematics import (
     slack_lengths,
 )
 
-__all__ = ["diagnose", "implied_strain_change", "moment_shares", "strain_response",
-           "strain_vs_stiffness"]
+__all__ = [
+    "diagnose",
+    "implied_strain_change",
+    "largest_changes",
+    "moment_shares",
+    "strain_response",
+    "strain_vs_stiffness",
+    "tf_clip_document",
+]
 
 #: Groups of the moment balance: contact pairs by name, elements by name.
 GROUPS = {"tf_contact": ("tf_medial", "tf_lateral"), "post_cam": ("post_cam",),
@@ -40,6 +47,52 @@ GROUPS = {"tf_contact": ("tf_medial", "tf_lateral"), "post_cam": ("post_cam",),
           "patellar_ligament": ("PL_medial", "PL_central", "PL_lateral"),
           "hamstrings": ("hamstring_medial", "hamstring_lateral")}
 DOFS = {"VV": "knee_valgus", "IE": "knee_external"}
+#: The bundled knees' gate blend width (mm).
+GATE_BLEND_MM = 1.0
+#: Width (mm of overlap) of the smooth maximum over a cap condyle's two arcs, fixed in
+#: session 14 before any knee ran with it, by the rule that the smoothing changes no
+#: contact force by more than 1 % at the passive knee's light overlaps (about 0.08 mm):
+#: at most w/6 of extra overlap, a force error tau (w/6)/delta <= 1 % for w <= 0.002 mm.
+CAP_BLEND_MM = 0.002
+
+
+def largest_changes(a: pd.DataFrame, b: pd.DataFrame, keys: list[str]) -> dict:
+    """Per Grood-Suntay kinematic, the largest ``|b - a|`` over the rows both tables hold.
+
+    ``a`` and ``b`` are squat or passive tables (:func:`ligsim.studies.knee_tka.squat_table`)
+    matched on ``keys``; each value is ``(change rounded to 1e-4, *the row's keys)``.
+    """
+    from ligsim.studies.knee_tka import KINEMATICS
+
+    both = a.merge(b, on=keys, suffixes=("_a", "_b"))
+    out = {}
+    for col in KINEMATICS:
+        d = (both[f"{col}_b"] - both[f"{col}_a"]).abs()
+        out[col] = (round(float(d.max()), 4), *both.loc[d.idxmax(), keys].tolist())
+    return out
+
+
+def tf_clip_document(variant: str, clip: str) -> dict:
+    """The bundled ``variant``'s document with its tibiofemoral condyle clips as ``clip``.
+
+    ``gate`` (the bundled knees) weights each J-curve arc by its clip with a 1 mm blend,
+    whose energy folds in the congruent dish (session 13); ``cap`` makes the two arcs one
+    solid, with a smooth maximum of ``CAP_BLEND_MM`` (session 14). For diagnosis: build it
+    with :meth:`ligsim.Model.from_spec`; the file is not changed.
+    """
+    import yaml
+
+    from ligsim.io.yaml_model import bundled_models
+    from ligsim.studies.knee_tka import VARIANTS
+
+    doc = yaml.safe_load(bundled_models()[VARIANTS[variant]].read_text())
+    for side in GROUPS["tf_contact"]:
+        surface = doc["contacts"][side]["surface_a"]
+        surface.pop("blend", None)
+        surface.pop("clip", None)
+        surface.update({"clip": "cap", "blend": CAP_BLEND_MM} if clip == "cap"
+                       else {"blend": GATE_BLEND_MM})
+    return doc
 
 
 def strain_response(result, ligaments=("MCL", "LCL")) -> pd.DataFrame:

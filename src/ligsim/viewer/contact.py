@@ -4,7 +4,9 @@ For every contact pair and frame, markers in ground (m) with a value each:
 
 - ``point`` pairs: one marker per sphere of body A, at the foot of its centre on surface B
   (``c − sdf_B(c) ∇sdf_B(c)``), valued by its normal force ``g k δ^τ`` (N); the markers of a pair
-  sum to the pair's normal force (:func:`ligsim.contact.contact_forces`).
+  sum to the pair's normal force (:func:`ligsim.contact.contact_forces`). A ``clip: cap``
+  pair (one solid, one contact) puts each sphere's marker at the deepest point of its cap
+  and its whole force on the deepest one.
 - ``pressure`` pairs: one marker per sample of body A, valued by its local pressure
   ``k_p d^τ`` (Pa), the sampled pressure map of the pair.
 - ``elastic_foundation`` pairs: one marker per face of A's layer mesh, at its centroid,
@@ -24,10 +26,10 @@ import jax.numpy as jnp
 import numpy as np
 from numpy.typing import NDArray
 
-from ligsim.contact.compile import point_spheres
+from ligsim.contact.compile import clip_options, point_spheres
 from ligsim.contact.ef_pairs import ef_pair_outputs
 from ligsim.contact.law import impact_force
-from ligsim.contact.pairs import point_overlaps, relative_points
+from ligsim.contact.pairs import cap_overlaps, point_overlaps, relative_points
 from ligsim.contact.surfaces import signed_distance
 from ligsim.model.kinematics import body_poses
 from ligsim.model.model import Model
@@ -63,20 +65,27 @@ class ContactLayer:
 
 
 def _point_markers(entry, i, params, body_r, body_p):
-    name, ia, ib, _method, tau, blend, node_b = entry
+    name, ia, ib, _method, tau, clip, node_b = entry
     spheres = point_spheres(params, name)
     pose_a, pose_b = (body_r[ia], body_p[ia]), (body_r[ib], body_p[ib])
-    overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b, blend=blend)
+    k = params["contact_stiffness"][i]
+    if clip_options(clip)["cap"]:
+        overlap, deepest = cap_overlaps(spheres, node_b, params, pose_a, pose_b)
+        deepest_one = jnp.arange(overlap.shape[0]) == jnp.argmax(overlap)
+        force = jnp.where(deepest_one, impact_force(overlap, k, tau), 0.0)
+        return deepest @ body_r[ib].T + body_p[ib], force
+    overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b,
+                                     **clip_options(clip))
     centers = relative_points(spheres["centers"], pose_a, pose_b)
     sdf = lambda x: signed_distance(node_b, params, x)  # noqa: E731
     # The foot of each centre on surface B: where the pair touches, drawn on B.
     touch_b = centers - jax.vmap(sdf)(centers)[:, None] * jax.vmap(jax.grad(sdf))(centers)
-    force = weight * impact_force(overlap, params["contact_stiffness"][i], tau)
+    force = weight * impact_force(overlap, k, tau)
     return touch_b @ body_r[ib].T + body_p[ib], force
 
 
 def _pressure_markers(entry, i, params, body_r, body_p):
-    name, ia, ib, _method, tau, _blend, node_b = entry
+    name, ia, ib, _method, tau, _clip, node_b = entry
     pre = f"contact.{name}.a."
     pose_a, pose_b = (body_r[ia], body_p[ia]), (body_r[ib], body_p[ib])
     local = params[pre + "points"]
