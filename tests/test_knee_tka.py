@@ -483,3 +483,67 @@ def test_lax_lcl_is_slack_from_its_geometry(models, study):
     i = m.structure.element_names.index("LCL")
     assert float(m.params["element_reference_strain"][i]) == 0.08
     assert np.all(study["squats"]["lax"].ligament_force("LCL") == 0.0)
+
+
+# ── issue 14 item 4: the drawer against Markolf et al. 1984 ────────────────────
+
+def test_drawer_rig_holds_the_tibia_by_the_knee_alone(models):
+    from ligsim.studies.knee_tka_drawer import drawer_rig
+
+    rig = drawer_rig(models["balanced"])
+    s = rig.structure
+    assert "hip_flexion" not in [s.coordinate_names[i] for i in s.free]
+    assert not s.bushing_names
+    assert not [c for c in s.measure_channels if c.startswith("ankle_ap")]
+    load = rig.spec.loads["drawer"]
+    assert (load.body, load.frame, tuple(load.direction), load.value) == (
+        "tibia", "body", (1.0, 0.0, 0.0), 0.0)
+    # Everything else is the bundled knee's.
+    assert s.element_names == models["balanced"].structure.element_names
+
+
+@pytest.mark.parametrize(("laxity", "bound", "verdict"), [
+    (7.0, 7.0, "matches"), (12.0, 12.0, "same kind and size"), (20.0, 20.0, "differs"),
+    (float("nan"), 16.0, "differs (lower bound)"), (float("nan"), 15.0, "not computed")])
+def test_drawer_verdict_rule(laxity, bound, verdict):
+    from ligsim.studies.knee_tka_drawer import _verdict
+
+    assert _verdict(laxity, bound, 7.95) == verdict
+
+
+def test_drawer_moves_the_tibia_its_way_at_every_markolf_angle(study):
+    # An anterior force on the tibia moves it anterior of its neutral pose, a posterior one
+    # posterior; the comparison names every angle of the source, with computed verdicts.
+    from ligsim.studies.knee_tka_drawer import _verdict, markolf_laxity
+
+    side = study["compare"]["markolf1984"]
+    assert len(side) == 2 * len(markolf_laxity())
+    reached = side[(side.anterior_N > 0) & (side.posterior_N < 0)]
+    assert len(reached) == len(side)
+    assert (reached.anterior_mm > reached.ap_neutral_mm).all()
+    assert (reached.posterior_mm < reached.ap_neutral_mm).all()
+    for r in side.itertuples():
+        assert r.verdict == _verdict(r.laxity_mm, r.bound_mm, r.markolf_mm)
+
+
+def _drawer_miss(variant, flexion, why):
+    return pytest.param(variant, flexion, marks=pytest.mark.xfail(strict=True, reason=(
+        f"NOT reproduced (issue 14, session 14): {why}")))
+
+
+@pytest.mark.parametrize(("variant", "flexion"), [
+    _drawer_miss("balanced", 0.0, "the anterior drawer stops at 59 N (7.06 mm range to "
+                 "there, against 7.95 mm at +/-200 N)"),
+    _drawer_miss("balanced", 20.0, "the drawer stops at 37.5 N anterior and 1.25 N posterior"),
+    _drawer_miss("balanced", 90.0, "37.5 mm between +/-200 N, 5.1x the native knee's 7.35 mm"),
+    _drawer_miss("lax", 0.0, "the anterior drawer stops at 27 N"),
+    _drawer_miss("lax", 20.0, "the drawer stops at 33 N anterior and 1.25 N posterior"),
+    _drawer_miss("lax", 90.0, "the posterior drawer stops at 69 N, with already 22.1 mm "
+                 "(3.0x) of range")])
+def test_drawer_laxity_within_tolerance_of_markolf(study, variant, flexion):
+    from ligsim.studies.knee_tka_drawer import LAXITY_FACTOR
+
+    side = study["compare"]["markolf1984"].set_index(["variant", "flexion_deg"])
+    row = side.loc[(variant, flexion)]
+    assert np.isfinite(row.laxity_mm), row.to_dict()
+    assert 1 / LAXITY_FACTOR <= row.ratio <= LAXITY_FACTOR

@@ -16,6 +16,8 @@ import numpy as np
 import pandas as pd
 
 from ligsim.studies.knee_tka_compare import DOFS, PAPER_TABLE4, PAPER_TABLE5, PAPER_TABLE6
+from ligsim.studies.knee_tka_drawer import DRAWER_FORCE_N as DRAWER_N
+from ligsim.studies.knee_tka_drawer import DRAWER_STEPS_N, MIN_STEP_N
 from ligsim.studies.result import StudyResult
 
 __all__ = ["PAPER_TABLE5", "PAPER_TABLE6", "markdown"]
@@ -286,7 +288,7 @@ def _diagnosis_md(result: Mapping[str, Any], tabs: dict[str, pd.DataFrame]) -> l
     for r in imp.itertuples():
         lines.append(f"| {r.variant} | {r.column} | ±{100 * r.paper_strain_change:.2f} % | "
                      f"{100 * r.implied_strain_change:+.4f} % |")
-    lines += ["", *DIAGNOSIS_TEXT, "", *CANDIDATE_TEXT, *INDEPENDENT_TEXT]
+    lines += ["", *DIAGNOSIS_TEXT, "", *CANDIDATE_TEXT, *_independent_md(result)]
     return lines
 
 
@@ -437,12 +439,59 @@ INDEPENDENT_TEXT = [
     "and 90 deg: 7.95, 9.65, 7.35 mm, DERIVED from the abstract's FOUND increases of the "
     "ACL-deficient knees (3.1 mm = +39 %, 5.5 mm = +57 %, 2.5 mm = +34 %). Tolerance fixed "
     "before any model run: within a factor 2 (as Table 1), a native knee against a "
-    "PS implant without cruciates. NOT run against the model: the virtual simulator holds "
-    "the ankle in AP (seed 001 Fig. 1, bushing `ankle_ap`), so a drawer force at the tibia "
-    "is carried by the rig, not the knee; a drawer needs a rig with the ankle free in AP "
-    "and a tibial AP force load, which the bundled models do not have. No published "
-    "varus-valgus or internal-external laxity with a stated moment or torque was reached "
-    "(see the issue-14 note for what was searched). The passive protocol's manual VV (±2 "
-    "N·m) and IE (±1 N·m) load cases (Table 1 above) are computed where they converge; "
-    "the NOT COMPUTED rows name the ones that still stall.", "",
+    "PS implant without cruciates. No published varus-valgus or internal-external laxity "
+    "with a stated moment or torque was reached (see the issue-14 note for what was "
+    "searched); the passive protocol's manual VV (±2 N·m) and IE (±1 N·m) load cases "
+    "(Table 1 above) are computed where they converge.", "",
+    "The simulator holds the ankle in AP (seed 001 Fig. 1, bushing `ankle_ap`), so the "
+    "drawer runs on a rig of its own (session 14, `ligsim.studies.knee_tka_drawer`): the "
+    "femur fixed, the rig's AP bushing removed so that the knee alone holds the tibia "
+    "(every knee coordinate free but flexion), the passive protocol's quadriceps tone, no "
+    "ankle load, and a force on the tibia at its Grood-Suntay origin along its AP axis, "
+    f"ramped {', '.join(f'{f:g}' for f in DRAWER_STEPS_N)} N each way from the neutral "
+    f"pose (a failed step halved down to {MIN_STEP_N:g} N). Rules, fixed before the drawer "
+    "was run against the source: "
+    "laxity = AP translation at +200 N minus at −200 N; Table 1's verdict words and the "
+    "factor-2 tolerance; where a direction stops short of 200 N the range between the "
+    "forces reached is a lower bound, so the cell differs when that bound already exceeds "
+    "twice the source's laxity and is not computed otherwise.", "",
 ]
+
+
+def _independent_md(result: Mapping[str, Any]) -> list[str]:
+    """The drawer against Markolf 1984 (issue 14, item 4)."""
+    lines = [*INDEPENDENT_TEXT]
+    for v, err in result.get("drawer_errors", {}).items():
+        lines.append(f"- {v}: the drawer's neutral pose did not converge: {err}")
+    side = result["compare"].get("markolf1984")
+    if side is None:
+        return [*lines, ""]
+    lines += ["| variant | flexion (deg) | anterior force reached (N) | AP there (mm) | "
+              "posterior force reached (N) | AP there (mm) | laxity (mm) | Markolf (mm) | "
+              "ratio | verdict |", "|---|---|---|---|---|---|---|---|---|---|"]
+    for r in side.itertuples():
+        lax = f"{r.laxity_mm:.2f}" if np.isfinite(r.laxity_mm) else f"≥ {r.bound_mm:.2f}"
+        ratio = r.ratio if np.isfinite(r.ratio) else r.bound_ratio
+        lines.append(f"| {r.variant} | {r.flexion_deg:.0f} | {r.anterior_N:.1f} | "
+                     f"{r.anterior_mm:+.2f} | {r.posterior_N:.1f} | {r.posterior_mm:+.2f} | "
+                     f"{lax} | {r.markolf_mm:.2f} | {ratio:.2f} | {r.verdict} |")
+    short = side[(side.anterior_N < DRAWER_N) | (side.posterior_N > -DRAWER_N)]
+    lines += ["", f"{len(side) - len(short)} of {len(side)} cells reach ±{DRAWER_N:.0f} N "
+              "both ways. Where a direction stops short, the rig has no equilibrium beyond "
+              "the force reached (the solver's continuation in force stalls); with the "
+              "cruciates resected, the tibia is held in AP only by the insert's dishes, the "
+              "post-cam and the soft tissues under the small passive loads, while a native "
+              "knee's cruciates carry most of a drawer (the source's ACL-deficient knees "
+              "open 34-57 % more). Why each ramp stops was not diagnosed in session 14.",
+              ""]
+    # A posterior drawer in flexion that ends far back with the post-cam unloaded has
+    # jumped the cam over the post (measured on the ramp in session 14: held to -1.8 mm at
+    # -100 N at 90 deg, then -25 mm and 0 N at -150 N in the balanced knee).
+    jumped = side[(side.posterior_mm - side.ap_neutral_mm < -10.0)
+                  & (side.posterior_post_cam_N < 1e-6) & (side.flexion_deg >= 75.0)]
+    for r in jumped.itertuples():
+        lines += [f"At {r.flexion_deg:.0f} deg the {r.variant} knee's posterior drawer ends "
+                  f"at AP {r.posterior_mm:+.1f} mm (neutral {r.ap_neutral_mm:+.1f} mm) with "
+                  "the post-cam unloaded: the cam has ridden over the post, so this range is "
+                  "that of a dislocated posterior-stabilised knee.", ""]
+    return lines

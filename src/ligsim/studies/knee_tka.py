@@ -11,7 +11,9 @@ The passive flexion-extension test of seed 001 Table 1 (protocol ``knee-tka-pass
 0-110 deg, the flexion held by the hand) runs through the same solver
 (:func:`passive_flexion`); :func:`collateral_diagnosis` and :func:`comparisons` add the
 issue-14 diagnosis and Tables 1, 5, 6 beside the paper's with computed verdicts
-(:mod:`ligsim.studies.knee_tka_diagnosis`, :mod:`ligsim.studies.knee_tka_compare`).
+(:mod:`ligsim.studies.knee_tka_diagnosis`, :mod:`ligsim.studies.knee_tka_compare`), and
+an anterior-posterior drawer on a rig of its own against independent native-knee data
+(Markolf et al. 1984; :mod:`ligsim.studies.knee_tka_drawer`).
 
 Every solve of a squat — nominal, perturbed, fitted — runs through one compiled function
 (:func:`ligsim.analysis.sensitivity.batch_derivatives`) that returns the equilibria of all
@@ -50,6 +52,7 @@ from ligsim.model.kinematics import body_poses, element_strains
 from ligsim.model.model import Model
 from ligsim.parameters import Parameter
 from ligsim.solvers.newton import Status
+from ligsim.studies.knee_tka_drawer import compare_markolf, drawer_laxity
 
 __all__ = [
     "KINEMATICS",
@@ -871,8 +874,16 @@ def run_study(frames: int = FRAMES, variants: tuple[str, ...] = tuple(VARIANTS),
             out["passive_errors"][f"{v} {case}"] = message
     out["laxity"] = {v: laxity_ranges(p) for v, p in out["passive"].items()}
     out["laxity_missing"] = {v: laxity_missing(p) for v, p in out["passive"].items()}
+    t_passive = time.perf_counter()
+    out["drawer"], out["drawer_errors"] = {}, {}
+    for v in variants:
+        try:
+            out["drawer"][v] = drawer_laxity(models[v], v)
+        except ConvergenceError as err:   # reported, not hidden: the comparison lacks v
+            out["drawer_errors"][v] = str(err)
     out["compare"] = comparisons(out)
-    out["timing_s"] |= {"diagnosis": t_diag - t_sens, "passive": time.perf_counter() - t_diag}
+    out["timing_s"] |= {"diagnosis": t_diag - t_sens, "passive": t_passive - t_diag,
+                        "drawer": time.perf_counter() - t_passive}
     t_sens = time.perf_counter()
     if fit and "balanced" in models:
         data = synthetic_measurements(models["balanced"], flex)
@@ -1036,4 +1047,7 @@ def comparisons(result: dict[str, Any]) -> dict[str, pd.DataFrame]:
     out = {"table6": side, "headline": C.headline(side), "table5": C.table5_side_by_side(t5)}
     if result.get("laxity"):
         out["table1"] = C.table1_side_by_side(result["laxity"], result.get("laxity_missing"))
+    if result.get("drawer"):
+        out["markolf1984"] = compare_markolf(pd.concat(result["drawer"].values(),
+                                                       ignore_index=True))
     return out

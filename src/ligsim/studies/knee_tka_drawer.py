@@ -1,0 +1,159 @@
+"""Anterior-posterior drawer of the knee-tka models against Markolf et al. 1984 (issue 14).
+
+Markolf, Kochan and Amstutz (1984) measured the total AP displacement of relaxed native
+knees between +200 N and -200 N on the tibia, at 0, 20 and 90 deg of flexion
+(``data/markolf1984_ap_laxity.csv``, DERIVED from the abstract). The squat and passive
+rigs hold the ankle in AP, so a force on the tibia would be carried by the rig; the drawer
+needs its own rig, built here from a bundled knee (:func:`drawer_rig`):
+
+- the femur fixed (``hip_flexion`` locked at 0) and the ankle free (the rig's AP bushing
+  removed): the tibia is held by the knee alone, every knee coordinate free but flexion;
+- the passive protocol's muscles (``knee_tka.PASSIVE_TENSIONS_N``: quadriceps tone 20 N
+  per cable segment, hamstrings unloaded), no ankle load (a clinical drawer holds the
+  foot, not the knee);
+- a load ``drawer`` on the tibia at its Grood-Suntay origin, along the tibia's AP axis
+  (body frame, anterior positive).
+
+At each of the source's flexion angles the drawer force is ramped by
+:data:`DRAWER_STEPS_N` each way from the neutral pose, a failed step halved down to
+:data:`MIN_STEP_N`; the largest force reached each way is kept with its AP displacement.
+Rules, fixed before the drawer was run against the source (session 14): laxity =
+``ap_mm`` at +200 N minus at -200 N (the Grood-Suntay AP translation of the tibia), held
+to a factor :data:`LAXITY_FACTOR` of Markolf's (the CSV's stated tolerance) with the Table 1
+verdict words; where a direction stops short of 200 N the range between the forces reached
+is a lower bound of the laxity (the displacement grows with the force), so it ``differs``
+when that bound already exceeds the tolerance's upper end, and is ``not computed``
+otherwise.
+"""
+
+from __future__ import annotations
+
+from importlib import resources
+
+import numpy as np
+import pandas as pd
+
+from ligsim._errors import ConvergenceError
+from ligsim.model.model import Model
+
+__all__ = ["compare_markolf", "drawer_laxity", "drawer_rig", "markolf_laxity"]
+
+#: Markolf 1984's drawer force (N), each way.
+DRAWER_FORCE_N = 200.0
+#: Forces (N) solved in turn each way, each from the last one's pose.
+DRAWER_STEPS_N = (10.0, 25.0, 50.0, 100.0, 150.0, 200.0)
+#: The smallest force step (N) a failed step is halved to before the ramp stops.
+MIN_STEP_N = 1.0
+#: Tolerance on the laxity: within this factor of the source's (the CSV's stated rule).
+LAXITY_FACTOR = 2.0
+#: The drawer rig's loads besides the drawer (N): no ankle load.
+DRAWER_LOADS = {"ankle_load": 0.0}
+
+
+def markolf_laxity() -> pd.DataFrame:
+    """Markolf et al. 1984's native-knee AP laxity (mm) per flexion angle (deg)."""
+    path = resources.files("ligsim.studies") / "data" / "markolf1984_ap_laxity.csv"
+    with resources.as_file(path) as p:
+        return pd.read_csv(p, comment="#")
+
+
+def drawer_rig(model: Model) -> Model:
+    """``model`` (a bundled knee-tka variant) rebuilt as the drawer rig (module docstring)."""
+    doc = model.spec.model_dump(mode="python")
+    hip = doc["joints"]["hip"]["coordinates"]["hip_flexion"]
+    hip.update(mode="locked", value=0.0)
+    doc.pop("bushings", None)
+    doc["measures"].pop("ankle_ap", None)
+    doc["loads"]["drawer"] = {"kind": "force", "body": "tibia", "direction": [1.0, 0.0, 0.0],
+                              "point": [0.0, 0.0, 0.0], "frame": "body", "value": 0.0}
+    return Model.from_spec(doc, source=f"{model.source} (drawer rig)", meshes=model.meshes)
+
+
+def _ramp(rig: Model, flexion_deg: float, x0: np.ndarray, sign: float, variant: str):
+    """The largest drawer force (N) reached one way, with the AP (mm) and post-cam force there.
+
+    The last two are None where not even the first step converged.
+    """
+    from ligsim.studies import knee_tka as K
+
+    reached, x, ap, cam = 0.0, x0, None, None
+    targets = [sign * f for f in DRAWER_STEPS_N]
+    while targets:
+        force = targets[0]
+        try:
+            r = K.squat(rig.with_values({"loads.drawer.value": force}), [flexion_deg],
+                        loads=DRAWER_LOADS, x0=x, variant=variant,
+                        hand=K.PASSIVE_TENSIONS_N, globalization=K.PASSIVE_GLOBALIZATION)
+        except ConvergenceError:
+            half = 0.5 * (force - reached)
+            if abs(half) < MIN_STEP_N:
+                break
+            targets.insert(0, reached + half)
+            continue
+        targets.pop(0)
+        reached, x, ap = force, K._solution(r), float(r.kinematics()["ap_mm"][0])
+        cam = float(r.out["contact"][0, K.CONTACTS.index("post_cam")])
+    return reached, ap, cam
+
+
+
+def drawer_laxity(model: Model, variant: str = "") -> pd.DataFrame:
+    """The drawer at each of Markolf's flexion angles: one row per angle.
+
+    Columns ``variant, flexion_deg, ap_neutral_mm``, per direction ``anterior_N,
+    anterior_mm, anterior_post_cam_N`` and the same for ``posterior`` (the largest force
+    reached, signed, the AP translation and the post-cam's contact force there),
+    ``laxity_mm`` (anterior minus posterior AP, NaN unless both reach
+    :data:`DRAWER_FORCE_N`) and ``bound_mm`` (the same between the forces reached).
+
+    Raises
+    ------
+    ConvergenceError
+        When the neutral pose (no drawer) does not converge.
+    """
+    from ligsim.studies import knee_tka as K
+
+    rig = drawer_rig(model)
+    angles = markolf_laxity().flexion_deg.to_numpy(float)
+    grid = np.arange(0.0, angles.max() + 5.0, 10.0)
+    neutral = K.squat(rig, grid, loads=DRAWER_LOADS, variant=variant,
+                      hand=K.PASSIVE_TENSIONS_N, globalization=K.PASSIVE_GLOBALIZATION)
+    x_all, ap_all = K._solution(neutral), neutral.kinematics()["ap_mm"]
+    rows = []
+    for angle in angles:
+        i = int(np.argmin(np.abs(grid - angle)))
+        front = _ramp(rig, float(grid[i]), x_all[i:i + 1], 1.0, variant)
+        back = _ramp(rig, float(grid[i]), x_all[i:i + 1], -1.0, variant)
+        both = front[0] == DRAWER_FORCE_N and back[0] == -DRAWER_FORCE_N
+        ends = [ap if ap is not None else float(ap_all[i]) for _, ap, _ in (front, back)]
+        rows.append({"variant": variant, "flexion_deg": float(grid[i]),
+                     "ap_neutral_mm": float(ap_all[i]),
+                     "anterior_N": front[0], "anterior_mm": ends[0],
+                     "anterior_post_cam_N": front[2],
+                     "posterior_N": back[0], "posterior_mm": ends[1],
+                     "posterior_post_cam_N": back[2],
+                     "laxity_mm": ends[0] - ends[1] if both else float("nan"),
+                     "bound_mm": ends[0] - ends[1]})
+    return pd.DataFrame(rows)
+
+
+def _verdict(laxity: float, bound: float, source: float) -> str:
+    """The module's rule: Table 1's words on a computed laxity, else on its lower bound."""
+    if np.isfinite(laxity):
+        ratio = laxity / source
+        if abs(ratio - 1.0) <= 0.25:
+            return "matches"
+        return "same kind and size" if 1 / LAXITY_FACTOR <= ratio <= LAXITY_FACTOR else "differs"
+    return "differs (lower bound)" if bound > LAXITY_FACTOR * source else "not computed"
+
+
+def compare_markolf(drawer: pd.DataFrame) -> pd.DataFrame:
+    """The drawer laxities beside Markolf 1984's, with a computed verdict per angle."""
+    src = markolf_laxity().set_index("flexion_deg")
+    out = drawer.copy()
+    out["markolf_mm"] = [float(src.laxity.loc[f]) for f in out.flexion_deg]
+    out["ratio"] = out.laxity_mm / out.markolf_mm
+    out["bound_ratio"] = out.bound_mm / out.markolf_mm
+    out["verdict"] = [_verdict(r.laxity_mm, r.bound_mm, r.markolf_mm)
+                      for r in out.itertuples()]
+    return out
