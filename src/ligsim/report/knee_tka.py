@@ -458,6 +458,19 @@ INDEPENDENT_TEXT = [
 ]
 
 
+#: The 20 deg posterior drawer, measured in session 14 on the balanced knee in steps of
+#: 0.25 N (not rerun by the study).
+DRAWER_20_TEXT = [
+    "At 20 deg the posterior drawer is very soft, 0.34 mm/N (balanced: AP −2.20 mm at 0 N, "
+    "−2.71 mm at −1.5 N), and stops between −1.5 and −1.75 N. Along it the medial "
+    "condyle's distal arc, whose clip weight is 0, keeps an overlap of its own 14 times the "
+    "posterior arc's (0.87 against 0.06 mm at −1.5 N), so its contact point entering the "
+    "clip blend switches that overlap on within micrometres: the fold of the passive cases "
+    "above, by its signature (not shown directly). Why the 0 and 20 deg anterior drawers "
+    "stop (at 27-59 N) was not diagnosed.",
+]
+
+
 def _independent_md(result: Mapping[str, Any]) -> list[str]:
     """The drawer against Markolf 1984 (issue 14, item 4)."""
     lines = [*INDEPENDENT_TEXT]
@@ -482,8 +495,7 @@ def _independent_md(result: Mapping[str, Any]) -> list[str]:
               "cruciates resected, the tibia is held in AP only by the insert's dishes, the "
               "post-cam and the soft tissues under the small passive loads, while a native "
               "knee's cruciates carry most of a drawer (the source's ACL-deficient knees "
-              "open 34-57 % more). Why each ramp stops was not diagnosed in session 14.",
-              ""]
+              "open 34-57 % more).", "", *DRAWER_20_TEXT, ""]
     # A posterior drawer in flexion that ends far back with the post-cam unloaded has
     # jumped the cam over the post (measured on the ramp in session 14: held to -1.8 mm at
     # -100 N at 90 deg, then -25 mm and 0 N at -150 N in the balanced knee).
