@@ -484,6 +484,20 @@ def test_cap_energy_is_convex_where_the_gate_blend_folds():
     assert second_differences({**_j_condyle(), "blend": 1.0}).min() < 0
 
 
+def test_smooth_max_is_the_maximum_outside_its_width_and_smooth_inside():
+    from ligsim.contact.pairs import smooth_max
+
+    w = 0.6
+    assert float(smooth_max(jnp.array([1.0, 0.3]), w)) == 1.0            # gap 0.7 > w
+    assert float(smooth_max(jnp.array([1.0, 1.0]), w)) == pytest.approx(1.0 + w / 6)
+    assert float(smooth_max(jnp.array([1.0, 0.3]), 0.0)) == 1.0
+    # Symmetric where equal (each side weighs 1/2), and C1 at the band's edge.
+    np.testing.assert_allclose(jax.grad(smooth_max)(jnp.array([1.0, 1.0]), w), [0.5, 0.5])
+    edge = [np.asarray(jax.grad(smooth_max)(jnp.array([1.0, 1.0 - w + e]), w))
+            for e in (1e-9, -1e-9)]
+    np.testing.assert_allclose(edge[0], edge[1], atol=1e-8)
+
+
 def test_clip_errors_name_the_field():
     plane = {"type": "plane", "point": [0, 0, 0], "normal": [0, 0, 1]}
     path = "<model>: contacts.c.surface_a"

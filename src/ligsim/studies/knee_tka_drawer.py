@@ -9,8 +9,8 @@ needs its own rig, built here from a bundled knee (:func:`drawer_rig`):
 - the femur fixed (``hip_flexion`` locked at 0) and the ankle free (the rig's AP bushing
   removed): the tibia is held by the knee alone, every knee coordinate free but flexion;
 - the passive protocol's muscles (``knee_tka.PASSIVE_TENSIONS_N``: quadriceps tone 20 N
-  per cable segment, hamstrings unloaded), no ankle load (a clinical drawer holds the
-  foot, not the knee);
+  per cable segment, hamstrings unloaded), and no ankle load (with the femur fixed, the
+  passive protocol's vertical 30 N would pull along the tibia's AP axis as it flexes);
 - a load ``drawer`` on the tibia at its Grood-Suntay origin, along the tibia's AP axis
   (body frame, anterior positive).
 
@@ -29,6 +29,7 @@ otherwise.
 from __future__ import annotations
 
 from importlib import resources
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -44,6 +45,8 @@ DRAWER_FORCE_N = 200.0
 DRAWER_STEPS_N = (10.0, 25.0, 50.0, 100.0, 150.0, 200.0)
 #: The smallest force step (N) a failed step is halved to before the ramp stops.
 MIN_STEP_N = 1.0
+#: The neutral pose's flexion grid step from full extension (deg).
+FLEXION_STEP_DEG = 10.0
 #: Tolerance on the laxity: within this factor of the source's (the CSV's stated rule).
 LAXITY_FACTOR = 2.0
 #: The drawer rig's loads besides the drawer (N): no ankle load.
@@ -69,37 +72,47 @@ def drawer_rig(model: Model) -> Model:
     return Model.from_spec(doc, source=f"{model.source} (drawer rig)", meshes=model.meshes)
 
 
-def _ramp(rig: Model, flexion_deg: float, x0: np.ndarray, sign: float, variant: str):
-    """The largest drawer force (N) reached one way, with the AP (mm) and post-cam force there.
+def _ramp(solve, x: np.ndarray, targets) -> list:
+    """Ramp the drawer force through ``targets`` (N) from the unknowns ``x`` (one frame).
 
-    The last two are None where not even the first step converged.
+    ``solve(force, x)`` returns the frame's :class:`~ligsim.studies.knee_tka.Squat` or
+    raises ConvergenceError; a failed step is halved until it is shorter than
+    :data:`MIN_STEP_N`, where the ramp stops. Returns ``(force, squat)`` of every force
+    reached, in order.
     """
-    from ligsim.studies import knee_tka as K
-
-    reached, x, ap, cam = 0.0, x0, None, None
-    targets = [sign * f for f in DRAWER_STEPS_N]
-    while targets:
-        force = targets[0]
+    reached, todo, out = 0.0, list(targets), []
+    while todo:
         try:
-            r = K.squat(rig.with_values({"loads.drawer.value": force}), [flexion_deg],
-                        loads=DRAWER_LOADS, x0=x, variant=variant,
-                        hand=K.PASSIVE_TENSIONS_N, globalization=K.PASSIVE_GLOBALIZATION)
+            r = solve(todo[0], x)
         except ConvergenceError:
-            half = 0.5 * (force - reached)
+            half = 0.5 * (todo[0] - reached)
             if abs(half) < MIN_STEP_N:
                 break
-            targets.insert(0, reached + half)
+            todo.insert(0, reached + half)
             continue
-        targets.pop(0)
-        reached, x, ap = force, K._solution(r), float(r.kinematics()["ap_mm"][0])
-        cam = float(r.out["contact"][0, K.CONTACTS.index("post_cam")])
-    return reached, ap, cam
+        reached, x = todo.pop(0), _solution(r)[:1]
+        out.append((reached, r))
+    return out
 
+
+def _end(ramp: list, neutral, i: int) -> tuple[float, float, float | None]:
+    """Force reached (N), AP there (mm) and the post-cam's force there (N; None if none)."""
+    from ligsim.studies import knee_tka as K
+
+    if not ramp:
+        return 0.0, float(neutral.kinematics()["ap_mm"][i]), None
+    force, r = ramp[-1]
+    return (force, float(r.kinematics()["ap_mm"][0]),
+            float(r.out["contact"][0, K.CONTACTS.index("post_cam")]))
 
 
 def drawer_laxity(model: Model, variant: str = "") -> pd.DataFrame:
     """The drawer at each of Markolf's flexion angles: one row per angle.
 
+    The neutral pose (no drawer) is solved from full extension over a grid of
+    :data:`FLEXION_STEP_DEG` (the squat's continuation), the drawer then ramped from it each
+    way at each angle (module docstring). A ramp's frame is solved as many times as the
+    grid has frames, so that every solve runs the neutral grid's compiled program.
     Columns ``variant, flexion_deg, ap_neutral_mm``, per direction ``anterior_N,
     anterior_mm, anterior_post_cam_N`` and the same for ``posterior`` (the largest force
     reached, signed, the AP translation and the post-cam's contact force there),
@@ -109,32 +122,46 @@ def drawer_laxity(model: Model, variant: str = "") -> pd.DataFrame:
     Raises
     ------
     ConvergenceError
-        When the neutral pose (no drawer) does not converge.
+        When the neutral pose does not converge.
     """
     from ligsim.studies import knee_tka as K
 
     rig = drawer_rig(model)
+    run: dict[str, Any] = {"loads": DRAWER_LOADS, "variant": variant,
+                           "hand": K.PASSIVE_TENSIONS_N,
+                           "globalization": K.PASSIVE_GLOBALIZATION}
     angles = markolf_laxity().flexion_deg.to_numpy(float)
-    grid = np.arange(0.0, angles.max() + 5.0, 10.0)
-    neutral = K.squat(rig, grid, loads=DRAWER_LOADS, variant=variant,
-                      hand=K.PASSIVE_TENSIONS_N, globalization=K.PASSIVE_GLOBALIZATION)
-    x_all, ap_all = K._solution(neutral), neutral.kinematics()["ap_mm"]
+    grid = np.arange(0.0, angles.max() + 0.5 * FLEXION_STEP_DEG, FLEXION_STEP_DEG)
+    neutral = K.squat(rig, grid, **run)
     rows = []
     for angle in angles:
         i = int(np.argmin(np.abs(grid - angle)))
-        front = _ramp(rig, float(grid[i]), x_all[i:i + 1], 1.0, variant)
-        back = _ramp(rig, float(grid[i]), x_all[i:i + 1], -1.0, variant)
-        both = front[0] == DRAWER_FORCE_N and back[0] == -DRAWER_FORCE_N
-        ends = [ap if ap is not None else float(ap_all[i]) for _, ap, _ in (front, back)]
+        frames = np.full(grid.size, grid[i])
+
+        def solve(force, x, frames=frames):
+            return K.squat(rig.with_values({"loads.drawer.value": force}), frames,
+                           x0=np.repeat(x, frames.size, axis=0), **run)
+
+        (front_n, front_mm, front_cam), (back_n, back_mm, back_cam) = [
+            _end(_ramp(solve, _solution(neutral)[i:i + 1], [sign * f for f in DRAWER_STEPS_N]),
+                 neutral, i) for sign in (1.0, -1.0)]
+        both = front_n == DRAWER_FORCE_N and back_n == -DRAWER_FORCE_N
         rows.append({"variant": variant, "flexion_deg": float(grid[i]),
-                     "ap_neutral_mm": float(ap_all[i]),
-                     "anterior_N": front[0], "anterior_mm": ends[0],
-                     "anterior_post_cam_N": front[2],
-                     "posterior_N": back[0], "posterior_mm": ends[1],
-                     "posterior_post_cam_N": back[2],
-                     "laxity_mm": ends[0] - ends[1] if both else float("nan"),
-                     "bound_mm": ends[0] - ends[1]})
+                     "ap_neutral_mm": float(neutral.kinematics()["ap_mm"][i]),
+                     "anterior_N": front_n, "anterior_mm": front_mm,
+                     "anterior_post_cam_N": front_cam,
+                     "posterior_N": back_n, "posterior_mm": back_mm,
+                     "posterior_post_cam_N": back_cam,
+                     "laxity_mm": front_mm - back_mm if both else float("nan"),
+                     "bound_mm": front_mm - back_mm})
     return pd.DataFrame(rows)
+
+
+def _solution(r) -> np.ndarray:
+    """The unknowns of a solved squat (:func:`ligsim.studies.knee_tka._solution`)."""
+    from ligsim.studies import knee_tka as K
+
+    return K._solution(r)
 
 
 def _verdict(laxity: float, bound: float, source: float) -> str:
