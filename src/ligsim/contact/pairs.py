@@ -149,14 +149,18 @@ def smooth_max(values: Array, width: float) -> Array:
     Pairwise ``max(a, b) + (w - |a - b|)³ / (6 w²)`` while ``|a - b| < w``: equal to the
     maximum where the two differ by ``w`` or more, twice continuously differentiable, and at
     most ``w / 6`` above it (where they are equal). ``width`` 0 gives the plain maximum.
+    Written as ``(a + b)/2 + w/6 + d²/(2w) - |d|³/(6w²)`` in the band (``d = a - b``), whose
+    autodiff gradient is the symmetric (1/2, 1/2) where ``a == b`` (``max`` and ``|d|`` would
+    pick a side there).
     """
     if width <= 0 or values.shape[0] == 1:
         return jnp.max(values)
     out = values[0]
     for v in values[1:]:
-        gap = jnp.abs(out - v)
-        out = jnp.maximum(out, v) + jnp.where(gap < width, (width - gap) ** 3, 0.0) / (
-            6.0 * width**2)
+        d = out - v
+        gap = jnp.abs(d)
+        band = width / 6.0 + d * d / (2.0 * width) - gap**3 / (6.0 * width**2)
+        out = 0.5 * (out + v) + jnp.where(gap < width, band, 0.5 * gap)
     return out
 
 
