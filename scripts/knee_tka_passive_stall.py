@@ -23,7 +23,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import ligsim
-from ligsim.contact.compile import _pair_terms
+from ligsim.contact.compile import _pair_terms, clip_options
 from ligsim.contact.pairs import point_overlaps, relative_points
 from ligsim.contact.surfaces import signed_distance
 from ligsim.io.yaml_protocol import load_protocol
@@ -123,14 +123,16 @@ for i, entry in enumerate(s.contacts):
     print(f"  {entry[0]:15s} ahead {ahead:12.4e}  behind {behind:12.4e}")
 body_R, body_p = body_poses(s, params, q)
 for entry in s.contacts:
-    name, ia, ib, method, _tau, blend, node_b = entry
+    name, ia, ib, method, _tau, clip, node_b = entry
+    blend = clip_options(clip)["blend"]
     if not name.startswith("tf_"):
         continue
     pre = f"contact.{name}.a."
     spheres = {f: params[pre + f] for f in
                ("centers", "radii", "gate_point", "gate_normal", "gate_mask")}
     pose_a, pose_b = (body_R[ia], body_p[ia]), (body_R[ib], body_p[ib])
-    overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b, blend=blend)
+    overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b,
+                                     **clip_options(clip))
     centres = relative_points(spheres["centers"], pose_a, pose_b)
     normal = jax.vmap(jax.grad(lambda p, nb=node_b: signed_distance(nb, params, p)))(centres)
     touch = centres - spheres["radii"][:, None] * normal
