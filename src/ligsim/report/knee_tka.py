@@ -462,12 +462,13 @@ INDEPENDENT_TEXT = [
 #: 0.25 N (not rerun by the study).
 DRAWER_20_TEXT = [
     "At 20 deg the posterior drawer is very soft, 0.34 mm/N (balanced: AP −2.20 mm at 0 N, "
-    "−2.71 mm at −1.5 N), and stops between −1.5 and −1.75 N. Along it the medial "
+    "−2.71 mm at −1.5 N). The study's ramp, halving its steps to 1 N, stops at −1.25 N; in "
+    "steps of 0.25 N it reaches −1.5 N and fails at −1.75 N. Along it the medial "
     "condyle's distal arc, whose clip weight is 0, keeps an overlap of its own 14 times the "
     "posterior arc's (0.87 against 0.06 mm at −1.5 N), so its contact point entering the "
-    "clip blend switches that overlap on within micrometres: the fold of the passive cases "
-    "above, by its signature (not shown directly). Why the 0 and 20 deg anterior drawers "
-    "stop (at 27-59 N) was not diagnosed.",
+    "clip blend switches that overlap on within micrometres: the fold that stops the "
+    "passive cases (the Table 1 section below), by its signature (not shown directly). Why "
+    "the 0 and 20 deg anterior drawers stop (at 27-59 N) was not diagnosed.",
 ]
 
 
