@@ -33,8 +33,9 @@ Knee recipes for the point method (each tested in ``tests/test_contact.py``):
 
 - insert: ``intersection`` of the top plane (normal up) and one inverted sphere per dish;
 - condyle: a sphere, or a J-curve as the ``union`` of a distal and a posterior sphere, each
-  ``intersection``-clipped by the plane through the distal centre and the tangency line,
-  with ``clip: cap``;
+  ``intersection``-clipped by the plane through the distal centre and the tangency line
+  (``clip: gate`` with a ``blend``, as the bundled knees; ``clip: cap`` makes the two one
+  solid, whose edge on the clip plane then counts off the midline);
 - trochlear groove: an inverted torus about the flexion axis (``major_radius`` = sagittal
   radius of the groove floor + coronal radius, ``minor_radius`` = coronal radius), with
   the patellar dome as a sphere on the patella (body A);

@@ -80,12 +80,9 @@ def tf_clip_document(variant: str, clip: str) -> dict:
     solid, with a smooth maximum of ``CAP_BLEND_MM`` (session 14). For diagnosis: build it
     with :meth:`ligsim.Model.from_spec`; the file is not changed.
     """
-    import yaml
+    from ligsim.studies.knee_tka import load_variant
 
-    from ligsim.io.yaml_model import bundled_models
-    from ligsim.studies.knee_tka import VARIANTS
-
-    doc = yaml.safe_load(bundled_models()[VARIANTS[variant]].read_text())
+    doc = load_variant(variant).spec.model_dump(mode="python")
     for side in GROUPS["tf_contact"]:
         surface = doc["contacts"][side]["surface_a"]
         surface.pop("blend", None)

@@ -36,6 +36,7 @@ import pandas as pd
 
 from ligsim._errors import ConvergenceError
 from ligsim.model.model import Model
+from ligsim.studies.knee_tka_compare import verdict_ratio
 
 __all__ = ["compare_markolf", "drawer_laxity", "drawer_rig", "markolf_laxity"]
 
@@ -47,8 +48,10 @@ DRAWER_STEPS_N = (10.0, 25.0, 50.0, 100.0, 150.0, 200.0)
 MIN_STEP_N = 1.0
 #: The neutral pose's flexion grid step from full extension (deg).
 FLEXION_STEP_DEG = 10.0
-#: Tolerance on the laxity: within this factor of the source's (the CSV's stated rule).
+#: Tolerance on the laxity: within this factor of the source's (the CSV's stated rule), as
+#: Table 1's "same kind and size"; "matches" within TABLE1_MATCH of it (Table 1's rule).
 LAXITY_FACTOR = 2.0
+TABLE1_MATCH = 0.25
 #: The drawer rig's loads besides the drawer (N): no ankle load.
 DRAWER_LOADS = {"ankle_load": 0.0}
 
@@ -167,10 +170,7 @@ def _solution(r) -> np.ndarray:
 def _verdict(laxity: float, bound: float, source: float) -> str:
     """The module's rule: Table 1's words on a computed laxity, else on its lower bound."""
     if np.isfinite(laxity):
-        ratio = laxity / source
-        if abs(ratio - 1.0) <= 0.25:
-            return "matches"
-        return "same kind and size" if 1 / LAXITY_FACTOR <= ratio <= LAXITY_FACTOR else "differs"
+        return verdict_ratio(laxity, source, TABLE1_MATCH)
     return "differs (lower bound)" if bound > LAXITY_FACTOR * source else "not computed"
 
 

@@ -69,13 +69,13 @@ def _point_markers(entry, i, params, body_r, body_p):
     spheres = point_spheres(params, name)
     pose_a, pose_b = (body_r[ia], body_p[ia]), (body_r[ib], body_p[ib])
     k = params["contact_stiffness"][i]
-    if clip_options(clip)["cap"]:
-        overlap, deepest = cap_overlaps(spheres, node_b, params, pose_a, pose_b)
-        deepest_one = jnp.arange(overlap.shape[0]) == jnp.argmax(overlap)
-        force = jnp.where(deepest_one, impact_force(overlap, k, tau), 0.0)
-        return deepest @ body_r[ib].T + body_p[ib], force
     overlap, weight = point_overlaps(spheres, node_b, params, pose_a, pose_b,
                                      **clip_options(clip))
+    if clip_options(clip)["cap"]:   # the pair's one (smoothed) overlap, at the deepest cap
+        each, deepest = cap_overlaps(spheres, node_b, params, pose_a, pose_b)
+        deepest_one = jnp.arange(each.shape[0]) == jnp.argmax(each)
+        force = jnp.where(deepest_one, impact_force(overlap[0], k, tau), 0.0)
+        return deepest @ body_r[ib].T + body_p[ib], force
     centers = relative_points(spheres["centers"], pose_a, pose_b)
     sdf = lambda x: signed_distance(node_b, params, x)  # noqa: E731
     # The foot of each centre on surface B: where the pair touches, drawn on B.
