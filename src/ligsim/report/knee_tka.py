@@ -449,12 +449,13 @@ INDEPENDENT_TEXT = [
     "(every knee coordinate free but flexion), the passive protocol's quadriceps tone, no "
     "ankle load, and a force on the tibia at its Grood-Suntay origin along its AP axis, "
     f"ramped {', '.join(f'{f:g}' for f in DRAWER_STEPS_N)} N each way from the neutral "
-    f"pose (a failed step halved down to {MIN_STEP_N:g} N). Rules, fixed before the drawer "
-    "was run against the source: "
-    "laxity = AP translation at +200 N minus at −200 N; Table 1's verdict words and the "
-    "factor-2 tolerance; where a direction stops short of 200 N the range between the "
-    "forces reached is a lower bound, so the cell differs when that bound already exceeds "
-    "twice the source's laxity and is not computed otherwise.", "",
+    f"pose (a failed step halved down to {MIN_STEP_N:g} N). Rules: laxity = AP translation "
+    "at +200 N minus at −200 N, with Table 1's verdict words and the CSV's factor-2 "
+    "tolerance (both fixed before any run); where a direction stops short of 200 N the "
+    "range between the forces reached is a lower bound, so the cell differs when that bound "
+    "already exceeds twice the source's laxity and is not computed otherwise (added after "
+    "an exploratory run of the balanced knee had shown ramps stopping short, before the "
+    "comparison was computed).", "",
 ]
 
 

@@ -17,13 +17,14 @@ needs its own rig, built here from a bundled knee (:func:`drawer_rig`):
 At each of the source's flexion angles the drawer force is ramped by
 :data:`DRAWER_STEPS_N` each way from the neutral pose, a failed step halved down to
 :data:`MIN_STEP_N`; the largest force reached each way is kept with its AP displacement.
-Rules, fixed before the drawer was run against the source (session 14): laxity =
-``ap_mm`` at +200 N minus at -200 N (the Grood-Suntay AP translation of the tibia), held
-to a factor :data:`LAXITY_FACTOR` of Markolf's (the CSV's stated tolerance) with the Table 1
-verdict words; where a direction stops short of 200 N the range between the forces reached
-is a lower bound of the laxity (the displacement grows with the force), so it ``differs``
-when that bound already exceeds the tolerance's upper end, and is ``not computed``
-otherwise.
+Rules (session 14): laxity = ``ap_mm`` at +200 N minus at -200 N (the Grood-Suntay AP
+translation of the tibia), held to a factor :data:`LAXITY_FACTOR` of Markolf's (the CSV's
+stated tolerance, fixed before any run) with the Table 1 verdict words. Where a direction
+stops short of 200 N the range between the forces reached is a lower bound of the laxity
+(the displacement grows with the force), so it ``differs`` when that bound already
+exceeds the tolerance's upper end, and is ``not computed`` otherwise: this rule was added
+after a first exploratory run of the balanced knee (no comparison made) had shown ramps
+stopping short of 200 N, and before the comparison was computed.
 """
 
 from __future__ import annotations
