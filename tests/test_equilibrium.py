@@ -381,10 +381,11 @@ def test_bushing_deflections_are_load_over_stiffness():
     np.testing.assert_allclose(eq.q.values, expected, atol=1e-12)
 
 
-def test_batch_wide_linearization_choice_keeps_every_conditions_iterates():
-    # Newton linearizes at trial points while the whole batch takes full steps and at the
-    # current point once any condition backtracks (a batch-wide choice): each condition's
-    # iterates, iteration count and status must be those it has when solved alone.
+def test_batched_conditions_keep_the_iterates_they_have_alone():
+    # Newton linearizes at the trial point while it has the tangent at the current one, and
+    # at the point a backtracked step reached otherwise; under vmap each condition runs its
+    # own sequence: iterates, iteration count and status are those it has when solved alone,
+    # whatever the rest of the batch does.
     import jax
     import jax.numpy as jnp
 
@@ -393,19 +394,19 @@ def test_batch_wide_linearization_choice_keeps_every_conditions_iterates():
     def residual(x, a):  # arctan: full Newton steps from far away overshoot and backtrack
         return jnp.arctan(x - a) + 0.05 * (x - a)
 
-    def solve(a, x0, axis):
+    def solve(a, x0):
         return newton_solve(lambda x: residual(x, a), x0, jnp.full(2, 1e-12), jnp.full(2, 50.0),
-                            NewtonOptions(), batch_axis=axis)
+                            NewtonOptions())
 
     a = jnp.array([[0.3, -0.2], [8.0, 1.0], [0.1, 0.0], [-12.0, 5.0]])
     x0 = jnp.zeros((4, 2))
-    together = jax.jit(jax.vmap(lambda a, x: solve(a, x, "b"), axis_name="b"))(a, x0)
+    together = jax.jit(jax.vmap(solve))(a, x0)
     for i in range(4):
-        alone = jax.jit(lambda a, x: solve(a, x, None))(a[i], x0[i])
+        alone = jax.jit(solve)(a[i], x0[i])
         np.testing.assert_array_equal(together[0][i], alone[0])
         assert together[1]["iterations"][i] == alone[1]["iterations"]
         assert together[1]["status"][i] == alone[1]["status"] == Status.CONVERGED
         np.testing.assert_allclose(together[0][i], a[i], atol=1e-11)
-    pair = jnp.array([0, 2])  # these two never backtrack: the batch stays on trial points
-    easy = jax.jit(jax.vmap(lambda a, x: solve(a, x, "b"), axis_name="b"))(a[pair], x0[pair])
+    pair = jnp.array([0, 2])  # these two never backtrack
+    easy = jax.jit(jax.vmap(solve))(a[pair], x0[pair])
     np.testing.assert_array_equal(easy[0], together[0][pair])

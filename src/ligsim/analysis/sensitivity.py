@@ -4,8 +4,8 @@
 its own warm start) and returns their equilibria *and* the implicit derivatives with
 respect to :class:`~ligsim.parameters.Parameter` values, in one compiled function per model
 structure: a parameter change is a traced value, never new geometry, so nothing recompiles.
-The derivatives come from the implicit function theorem (``custom_root`` inside the
-solver), never from finite differences; :func:`local_sensitivity` turns them into tables.
+The derivatives come from the implicit function theorem (the solver's custom JVP rule),
+never from finite differences; :func:`local_sensitivity` turns them into tables.
 """
 
 from __future__ import annotations

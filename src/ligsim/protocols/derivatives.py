@@ -2,7 +2,7 @@
 
 Every frame is an equilibrium ``Q(x, θ, a) = 0`` at applied values ``a`` (prescribed
 coordinates and loads). Its derivative in ``θ`` and ``a`` comes from the implicit function
-theorem (the solver's ``custom_root``). The applied values of a frame lie on its step's
+theorem (the solver's custom JVP rule). The applied values of a frame lie on its step's
 ramp ``a = b + f (t - b)``; ``b``, the end of the previous step, depends on ``θ`` when that
 step was stopped by a limit, and so does ``t`` where the step does not set a value. A
 frame whose fraction ``f`` the limit set (``|c| = limit``) moves along the ramp:

@@ -3,7 +3,7 @@
 A condition is a set of prescribed coordinate values and load values. Every condition of a
 batch is solved by the same compiled, ``vmap``-ed damped Newton; derivatives of any output
 with respect to model parameters come from the implicit function theorem
-(``jax.lax.custom_root``), never from differentiating the iterations.
+(a custom JVP rule at the solution), never from differentiating the iterations.
 """
 
 from __future__ import annotations
@@ -119,65 +119,28 @@ def _device_params(params: Mapping[str, Array]) -> dict[str, Array]:
     return {key: out[key] if key in out else moved[key] for key in params}
 
 
-#: Name of the conditions' vmap axis: Newton takes batch-wide decisions over it.
-_BATCH = "conditions"
-
-
 def _solve_one(structure, options, params, slack, q_base, load_values, x0,
-               batch_axis: str | None = _BATCH, max_iter: Array | None = None):
+               max_iter: Array | None = None):
     """Equilibrium of one condition; returns a dict of outputs for that condition.
 
-    The unknowns are the free coordinates followed by the actuator tensions. Under
-    ``solve_batch`` the conditions share Newton's linearization choice over ``batch_axis``;
-    ``None`` solves the condition on its own (any ``vmap`` around it then needs no axis).
+    The unknowns are the free coordinates followed by the actuator tensions. Each condition
+    runs its own iterates, also under ``vmap`` (the batch shares nothing but its program).
     ``max_iter``: a traced iteration limit in place of ``options.newton.max_iter``.
+    Derivatives of the solution (and of the reactions) come from the implicit function
+    theorem (:func:`_equilibrium`), never from the iterations.
     """
-    free = jnp.asarray(structure.free, int)
     n_free = len(structure.free)
-    act_elements = jnp.asarray([a[0] for a in options.actuators], int)
-    balanced = list(structure.free) + [a[1] for a in options.actuators]
-    equations = jnp.asarray(balanced, int)
-
-    def state_of(x):
-        q = q_base.at[free].set(x[:n_free])
-        if not options.actuators:
-            return q, params
-        tensions = params["law_force"].at[act_elements].set(x[n_free:])
-        return q, {**params, "law_force": tensions}
-
-    def residual(x):
-        q, p = state_of(x)
-        return _generalized_forces(structure, p, q, load_values, slack)[equations]
-
-    def linearize(x):
-        q, p = state_of(x)
-        total, stiffness = _forces_and_stiffness(structure, p, q, load_values, slack)
-        jac = stiffness[equations][:, free]
-        if options.actuators:  # dQ/dT of a constant-force element is its moment arm
-            arms = _moment_arms(structure, p, q)[act_elements][:, equations]
-            jac = jnp.concatenate([jac, arms.T], axis=1)
-        return total[equations], jac
-
-    rotation = jnp.asarray([structure.coordinate_types[i] == "rotation" for i in balanced])
-    tol = jnp.where(rotation, options.tol_moment, options.tol_force)
-    limit = jnp.where(rotation, options.newton.max_rotation_step,
-                      options.newton.max_translation_step)
-    limit = limit.at[n_free:].set(1e4)  # actuator tension may move by up to 10 kN per step
-    if balanced:
-        solve = lambda f, x: newton_solve(f, x, tol, limit, options.newton,  # noqa: E731
-                                          linearize, batch_axis, max_iter)
-        tangent = lambda g, y: jnp.linalg.solve(jax.jacfwd(g)(y), y)  # noqa: E731
-        x, info = jax.lax.custom_root(residual, x0, solve, tangent, has_aux=True)
+    if list(structure.free) + [a[1] for a in options.actuators]:
+        x, reactions, info = _equilibrium(structure, options, params, slack, q_base,
+                                          load_values, x0, max_iter)
     else:
         x = x0
         info = {"status": jnp.asarray(0.0), "iterations": jnp.asarray(0.0),
                 "residual": jnp.zeros(0)}
-    q, params = state_of(x)
-    lengths = _lengths(structure, params, q)
-    reactions = jnp.zeros(0)
-    if structure.prescribed:  # only prescribed coordinates have reactions
-        total = _generalized_forces(structure, params, q, load_values, slack)
+        total = _generalized_forces(structure, params, q_base, load_values, slack)
         reactions = -total[jnp.asarray(structure.prescribed, int)]
+    q, params = _state_of(structure, options, params, q_base, x)
+    lengths = _lengths(structure, params, q)
     return {
         "q": q,
         "lengths": lengths,
@@ -187,6 +150,100 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0,
         "measures": _measures(structure, params, q),
         **info,
     }
+
+
+def _state_of(structure, options, params, q_base, x):
+    """Coordinates and params of the unknowns ``x`` (free coordinates, then tensions)."""
+    n_free = len(structure.free)
+    q = q_base.at[jnp.asarray(structure.free, int)].set(x[:n_free])
+    if not options.actuators:
+        return q, params
+    act_elements = jnp.asarray([a[0] for a in options.actuators], int)
+    tensions = params["law_force"].at[act_elements].set(x[n_free:])
+    return q, {**params, "law_force": tensions}
+
+
+def _balanced(structure, options) -> tuple[np.ndarray, np.ndarray]:
+    """Coordinates whose generalized force the unknowns balance, and the prescribed ones."""
+    return (np.asarray(list(structure.free) + [a[1] for a in options.actuators], int),
+            np.asarray(structure.prescribed, int))
+
+
+def _newton(structure, options, params, slack, q_base, load_values, x0, max_iter):
+    """Newton's solve of one condition: ``(x, info)`` (:func:`newton_solve`'s info).
+
+    Its linearization carries, besides the tangent of the balanced equations, the rows of
+    the prescribed coordinates (``info["extra"]``): the reactions' tangent.
+    """
+    free = jnp.asarray(structure.free, int)
+    equations, prescribed = _balanced(structure, options)
+    act_elements = jnp.asarray([a[0] for a in options.actuators], int)
+
+    def residual(x):
+        q, p = _state_of(structure, options, params, q_base, x)
+        return _generalized_forces(structure, p, q, load_values, slack)[equations]
+
+    def linearize(x):
+        q, p = _state_of(structure, options, params, q_base, x)
+        total, stiffness = _forces_and_stiffness(structure, p, q, load_values, slack)
+        jac = stiffness[:, free]
+        if options.actuators:  # dQ/dT of a constant-force element is its moment arm
+            arms = _moment_arms(structure, p, q)[act_elements]
+            jac = jnp.concatenate([jac, arms.T], axis=1)
+        return total[equations], jac[equations], jac[prescribed]
+
+    balanced = equations.tolist()
+    rotation = jnp.asarray([structure.coordinate_types[i] == "rotation" for i in balanced])
+    tol = jnp.where(rotation, options.tol_moment, options.tol_force)
+    limit = jnp.where(rotation, options.newton.max_rotation_step,
+                      options.newton.max_translation_step)
+    limit = limit.at[len(structure.free):].set(1e4)  # tensions may move 10 kN per step
+    x, info = newton_solve(residual, x0, tol, limit, options.newton, linearize, max_iter)
+    if options.newton.globalization == "natural":  # its last tangent is one step behind
+        _, info["tangent"], info["extra"] = linearize(x)
+    return x, info
+
+
+@partial(jax.custom_jvp, nondiff_argnums=(0, 1))
+def _equilibrium(structure, options, params, slack, q_base, load_values, x0, max_iter):
+    """``(x, reactions, info)`` of one condition, differentiable by the implicit function.
+
+    At a solution ``Q_eq(x, a) = 0`` (``a``: params, slack, coordinates, loads), so
+    ``dx = -K^-1 ∂Q_eq/∂a da`` with ``K = ∂Q_eq/∂x`` the tangent Newton ended with, and the
+    reactions ``-Q_p`` move by ``-(∂Q_p/∂a da + ∂Q_p/∂x dx)``. One derivative of the
+    generalized forces in ``a`` serves both; the iterations are never differentiated.
+    """
+    x, info = _newton(structure, options, params, slack, q_base, load_values, x0, max_iter)
+    _, prescribed = _balanced(structure, options)
+    reactions = jnp.zeros(0)
+    if prescribed.size:  # only prescribed coordinates have reactions
+        total = _all_forces(structure, options, params, slack, q_base, load_values, x)
+        reactions = -total[prescribed]
+    return x, reactions, {k: info[k] for k in ("status", "iterations", "residual")}
+
+
+def _all_forces(structure, options, params, slack, q_base, load_values, x):
+    """Generalized forces on every coordinate at the unknowns ``x`` (N, N·m)."""
+    q, p = _state_of(structure, options, params, q_base, x)
+    return _generalized_forces(structure, p, q, load_values, slack)
+
+
+@_equilibrium.defjvp
+def _equilibrium_jvp(structure, options, primals, tangents):
+    params, slack, q_base, load_values, x0, max_iter = primals
+    x, info = _newton(structure, options, params, slack, q_base, load_values, x0, max_iter)
+    equations, prescribed = _balanced(structure, options)
+    total, d_total = jax.jvp(
+        lambda p, s, qb, lv: _all_forces(structure, options, p, s, qb, lv, x),
+        primals[:4], tangents[:4])
+    dx = -jnp.linalg.solve(info["tangent"], d_total[equations])
+    reactions = d_reactions = jnp.zeros(0)  # as the primal, which computes none
+    if prescribed.size:
+        reactions = -total[prescribed]
+        d_reactions = -(d_total[prescribed] + info["extra"] @ dx)
+    out_info = {k: info[k] for k in ("status", "iterations", "residual")}
+    zeros = jax.tree.map(jnp.zeros_like, out_info)
+    return (x, reactions, out_info), (dx, d_reactions, zeros)
 
 
 @partial(jax.jit, static_argnums=(0, 1))
@@ -226,10 +283,10 @@ def solve_batch(
             return {**_solve_one(structure, options, merged, slack, q, loads, x,
                                  max_iter=max_iter), "slack": slack}
 
-        return jax.vmap(one, axis_name=_BATCH)(q_base, load_values, x0, dict(per_condition))
+        return jax.vmap(one)(q_base, load_values, x0, dict(per_condition))
     slack = slack_lengths(structure, params)
     one = partial(_solve_one, structure, options, params, slack, max_iter=max_iter)
-    out = jax.vmap(one, axis_name=_BATCH)(q_base, load_values, x0)
+    out = jax.vmap(one)(q_base, load_values, x0)
     out["slack"] = slack
     return out
 

@@ -3,8 +3,8 @@
 :func:`equilibrium_function` closes a model over its structure and returns one condition's
 equilibrium as a function of JAX arrays, so users compose it with ``jit``, ``vmap`` (over
 conditions, parameter sets or both) and ``grad``. Derivatives come from the implicit
-function theorem (``jax.lax.custom_root`` inside the solver), never from differentiating
-the Newton iterations.
+function theorem (a custom JVP rule of the solver), never from differentiating the Newton
+iterations; ``grad`` transposes that rule.
 """
 
 from __future__ import annotations
@@ -114,7 +114,7 @@ class EquilibriumFunction:
             q_base = q_base.at[s.coordinate_names.index(name)].set(prescribed[k])
         slack = slack_lengths(s, params)
         out = _solve_one(s, self.options, params, slack, q_base, load_values,
-                         jnp.asarray(self.start), batch_axis=None)
+                         jnp.asarray(self.start))
         out = {**out, "slack": slack, "strains": element_strains(out["lengths"], slack)}
         return {k: out[OUTPUTS[k][1]] for k in self.outputs}
 

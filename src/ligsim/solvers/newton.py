@@ -3,8 +3,9 @@
 Levenberg–Marquardt with a backtracking line search on the residual norm (the default), or
 Deuflhard's affine-invariant natural monotonicity test.
 
-The core is a pure function of JAX arrays so that ``vmap`` batches it over conditions and
-``jax.lax.custom_root`` differentiates its solution by the implicit function theorem.
+The core is a pure function of JAX arrays so that ``vmap`` batches it over conditions; it
+returns the tangent it ended with, from which :mod:`ligsim.solvers.equilibrium`
+differentiates the solution by the implicit function theorem.
 """
 
 from __future__ import annotations
@@ -154,8 +155,9 @@ def _natural_body(linear: Callable, scaled: Callable, done: Callable, step_limit
     """
 
     def body(state):
-        x, r, jac, easy, damping, it, status = state
-        _, jac = linear(x)
+        x, r, _, valid, damping, it, status = state
+        _, tangent = linear(x)
+        jac = tangent[0]
         full = jnp.linalg.solve(jac, -r)
         size = jnp.linalg.norm(full / step_limit)
         clip = jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(full), 1e-300)))
@@ -182,7 +184,7 @@ def _natural_body(linear: Callable, scaled: Callable, done: Callable, step_limit
             ~jnp.all(jnp.isfinite(r_new)), int(Status.NOT_FINITE),
             jnp.where(done(r_new), int(Status.CONVERGED),
                       jnp.where(accepted, -1, int(Status.STALLED))))
-        return x_new, r_new, jac, easy, damping, it + 1, status
+        return x_new, r_new, tangent, valid, damping, it + 1, status
 
     return body
 
@@ -193,8 +195,7 @@ def newton_solve(
     tolerance: Array,
     step_limit: Array,
     options: NewtonOptions,
-    linearize: Callable[[Array], tuple[Array, Array]] | None = None,
-    batch_axis: str | None = None,
+    linearize: Callable[[Array], tuple[Array, ...]] | None = None,
     max_iter: Array | None = None,
 ) -> tuple[Array, dict[str, Array]]:
     """Drive ``residual(x)`` to within ``tolerance`` componentwise.
@@ -211,16 +212,12 @@ def newton_solve(
         Largest change of each unknown per iteration (rad or m).
     options : NewtonOptions
     linearize : callable, optional
-        ``x (n,) -> (r (n,), dr/dx (n, n))`` in one pass (closed form); forward-mode
+        ``x (n,) -> (r (n,), dr/dx (n, n))`` or ``(r, dr/dx, extra)`` in one pass (closed
+        form; ``extra`` (m, n): any other rows taken with the tangent); forward-mode
         autodiff of ``residual`` when omitted. Exact Newton: every step uses the tangent at
-        the current point.
-    batch_axis : str, optional
-        Name of the ``vmap`` axis the solve is batched over, so that the batch can choose
-        together where to linearize: while every condition takes full steps, at each
-        iteration's trial point (the next iterate's tangent then comes with the residual
-        that accepts it: one linearization per iteration); once any condition backtracks,
-        at the current point, with cheap residuals for the trials. Without it each
-        condition chooses alone, which under ``vmap`` computes both.
+        the current point. The residual globalization linearizes once per iteration, at its
+        trial point (which a full step accepts); a backtracked step costs one more
+        linearization, at the point it reached.
     max_iter : int array, optional
         The iteration limit as a traced value, in place of ``options.max_iter``: solves
         that differ only in their limit then share one compiled program.
@@ -230,16 +227,19 @@ def newton_solve(
     x : array, shape (n,)
     info : dict
         ``status`` (:class:`Status` as float), ``iterations`` (float), ``residual``
-        (r at x, N or N·m).
+        (r at x, N or N·m), ``tangent`` (dr/dx (n, n) at the last linearization) and
+        ``extra`` (its extra rows, (m, n); (0, n) without). With the residual
+        globalization the last linearization of a converged solve is at ``x``.
     """
     scaled = lambda x: residual(x) / tolerance  # noqa: E731
     limit = options.max_iter if max_iter is None else max_iter
 
-    def linear(x):
+    def linear(x):  # (r, (dr/dx, extra)), r and dr/dx in tolerance units
         if linearize is None:
-            return scaled(x), jax.jacfwd(scaled)(x)
-        r, jac = linearize(x)
-        return r / tolerance, jac / tolerance[:, None]
+            return scaled(x), (jax.jacfwd(scaled)(x), jnp.zeros((0, x.shape[0])))
+        r, jac, *extra = linearize(x)
+        rows = extra[0] if extra else jnp.zeros((0, x.shape[0]))
+        return r / tolerance, (jac / tolerance[:, None], rows)
 
     def merit(r):
         return jnp.where(jnp.all(jnp.isfinite(r)), 0.5 * jnp.sum(r**2), jnp.inf)
@@ -247,72 +247,82 @@ def newton_solve(
     def done(r):
         return jnp.all(jnp.abs(r) <= 1.0)
 
-    def every(flags):  # all over the batch: a predicate lax.cond can branch on under vmap
-        if batch_axis is None:
-            return flags
-        return jax.lax.psum(jnp.where(flags, 0, 1), batch_axis) == 0
-
     def cond(state):
-        *_, it, status = state
-        return (it < limit) & (status < 0)
+        *_, valid, _, it, status = state
+        # Past the limit or the tolerances a condition stops, except that it linearizes at
+        # its start first (which gives its first residual), and that a converged one whose
+        # tangent is not at its solution takes one more linearization there.
+        return (((it < limit) & (status < 0))
+                | (~valid & ((it == 0) | (status == int(Status.CONVERGED)))))
 
     def body(state):
-        x, r, jac, easy, damping, it, status = state
-        # easy: no condition has backtracked yet, so each iteration linearizes at its trial
-        # and, after the first, jac is the tangent at x. Under vmap the loop carries the flag
-        # per condition (frozen once a condition is done), so the batch agrees on it here,
-        # where lax.cond branches on it.
-        settled = status >= 0
-        easy = every(easy | settled)
-        jac = jax.lax.cond(easy & every((it > 0) | settled), lambda: jac,
-                           lambda: linear(x)[1])
+        # One linearization per trip: at the trial point x + d while the tangent at x is at
+        # hand (valid), which on a full step is also the next iterate's tangent; else at x
+        # itself, a trip that takes no step. One linearization in the program, not one per
+        # branch, and no batch-wide choice: under vmap every condition runs its own
+        # sequence, with the iterates it has when solved alone.
+        x, r, tangent, valid, damping, it, status = state
+        jac = tangent[0]
+        stepping = valid & (status < 0)
         scale = jnp.maximum(jnp.linalg.norm(jac, axis=0), 1e-12)
         d = _step(jac, r, damping, scale)
         # Clip so no coordinate moves more than its step limit.
         d = d * jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(d), 1e-300)))
+        r_z, tangent_z = linear(jnp.where(stepping, x + d, x))
         current = 0.5 * jnp.sum(r**2)
-        r_t, jac_t = jax.lax.cond(easy, lambda: linear(x + d), lambda: (scaled(x + d), jac))
 
         # Backtrack from the full step: halve until the merit drops (Armijo), at most
-        # ``line_search`` times. Usually the full step passes. A batch runs until its last
-        # condition is done: the ones done already must not search (their merit is at
-        # round-off), or every later iteration costs them eight residuals.
+        # ``line_search`` times, with residuals only. Usually the full step passes.
         def short(search):
             alpha, r_a, k = search
             return ((merit(r_a) >= current * (1.0 - 1e-4 * alpha)) & (k < options.line_search)
-                    & (status < 0))
+                    & stepping)
 
         def halve(search):
             alpha, _, k = search
             return alpha / 2, scaled(x + alpha / 2 * d), k + 1
 
-        alpha, r_a, k = jax.lax.while_loop(short, halve, (1.0, r_t, 0))
-        accepted = merit(r_a) < current * (1.0 - 1e-4 * alpha)
+        alpha, r_a, k = jax.lax.while_loop(short, halve, (1.0, r_z, 0))
+        accepted = stepping & (merit(r_a) < current * (1.0 - 1e-4 * alpha))
         whole = accepted & (k == 0)
         x_new = jnp.where(accepted, x + alpha * d, x)
         r_new = jnp.where(accepted, r_a, r)
-        damping = jnp.where(whole, damping * 0.1, damping * 10.0)
-        damping = jnp.clip(damping, 1e-14, 1e10)
-        status = jnp.where(
+        stepped = jnp.where(whole, damping * 0.1, damping * 10.0)
+        damping = jnp.where(stepping, jnp.clip(stepped, 1e-14, 1e10), damping)
+        moved = jnp.where(
             ~jnp.all(jnp.isfinite(r_new)),
             int(Status.NOT_FINITE),
             jnp.where(done(r_new), int(Status.CONVERGED),
                       jnp.where(damping >= 1e10, int(Status.STALLED), -1)),
         )
-        easy = easy & (whole | (status >= 0))  # once a condition backtracks, for good
-        return x_new, r_new, jnp.where(whole, jac_t, jac), easy, damping, it + 1, status
+        # A trip at x itself gives its residual (the first one) and, before the first step,
+        # its status.
+        r_new = jnp.where(stepping, r_new, r_z)
+        start = jnp.where(
+            ~jnp.all(jnp.isfinite(r_z)), int(Status.NOT_FINITE),
+            jnp.where(done(r_z), int(Status.CONVERGED), -1))
+        status = jnp.where(stepping, moved, jnp.where(status < 0, start, status))
+        # The tangent stays valid on a full step (taken at x_new) and on a rejected one (x
+        # unchanged); a backtracked step needs a linearization at x_new first.
+        keep = whole | ~stepping
+        tangent = jax.tree.map(lambda new, old: jnp.where(keep, new, old), tangent_z, tangent)
+        valid = ~stepping | whole | ~accepted
+        return x_new, r_new, tangent, valid, damping, it + stepping, status
 
+    r0, status0 = jnp.zeros_like(x0), jnp.asarray(-1)  # the first trip computes them
     if options.globalization == "natural":
         body = _natural_body(linear, scaled, done, step_limit, options.line_search)
-
-    r0 = scaled(x0)
-    status0 = jnp.where(done(r0), int(Status.CONVERGED),
-                        jnp.where(jnp.all(jnp.isfinite(r0)), -1, int(Status.NOT_FINITE)))
-    n = x0.shape[0]
-    init = (x0, r0, jnp.zeros((n, n)), jnp.asarray(True), jnp.asarray(1e-10), jnp.asarray(0),
-            status0)
-    x, r, *_, it, status = jax.lax.while_loop(cond, body, init)
+        cond = lambda state: (state[5] < limit) & (state[6] < 0)  # noqa: E731
+        r0 = scaled(x0)
+        status0 = jnp.where(done(r0), int(Status.CONVERGED),
+                            jnp.where(jnp.all(jnp.isfinite(r0)), -1, int(Status.NOT_FINITE)))
+    # The shapes of the tangent and its extra rows, without computing them.
+    tangent0 = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype),
+                            jax.eval_shape(lambda y: linear(y)[1], x0))
+    init = (x0, r0, tangent0, jnp.asarray(False), jnp.asarray(1e-10), jnp.asarray(0), status0)
+    x, r, (jac, extra), _, _, it, status = jax.lax.while_loop(cond, body, init)
     status = jnp.where(status < 0, int(Status.MAX_ITERATIONS), status)
-    # Floats, not ints: custom_root's tangent rule needs differentiable-typed aux outputs.
+    # Floats, not ints: derivative rules need differentiable-typed outputs.
     info = {"status": status.astype(float), "iterations": it.astype(float)}
-    return x, {**info, "residual": r * tolerance}
+    return x, {**info, "residual": r * tolerance, "tangent": jac * tolerance[:, None],
+               "extra": extra}
