@@ -8,7 +8,9 @@ the time XLA takes to compile,
 * ``derive``: the batched equilibria with their implicit derivatives
   (:func:`ligsim.analysis.sensitivity.batch_derivatives`' program, 16 conditions): for
   ``knee-tka-balanced`` the squat's own program (its 15 parameters, the quadriceps tension
-  solved), else one ligament stiffness.
+  solved), else one ligament stiffness;
+* ``passive`` (the knee only): the passive protocol's program, flexion held by hand (no
+  tension solved) and Newton globalized by the natural monotonicity test.
 
 ``--src DIR`` runs the same measurement with the ``ligsim`` package found in ``DIR`` (e.g.
 the ``src`` of a worktree of an earlier commit), so before and after are measured by one
@@ -29,7 +31,8 @@ from _sections import write_section
 
 SECTION = "## Compile time per study model (issue 16, item 3)"
 MODELS = ("bench-6dof", "ankle-ser", "knee-tka-balanced")
-PROGRAMS = ("solve", "derive")
+PROGRAMS = {"bench-6dof": ("solve", "derive"), "ankle-ser": ("solve", "derive"),
+            "knee-tka-balanced": ("solve", "derive", "passive")}
 N = 16
 
 
@@ -66,8 +69,9 @@ def measure(name: str, program: str) -> dict:
     s = model.structure
     params = {k: jnp.asarray(v) for k, v in model.params.items()}
     knee = name == "knee-tka-balanced"
-    actuators = {"quadriceps": "knee_flexion"} if knee else None
-    options = SolverOptions(1e-6, 1e-6, NewtonOptions(), actuator_pairs(model, actuators))
+    actuators = {"quadriceps": "knee_flexion"} if knee and program != "passive" else None
+    newton = NewtonOptions(globalization="natural" if program == "passive" else "residual")
+    options = SolverOptions(1e-6, 1e-6, newton, actuator_pairs(model, actuators))
     n_unknowns = len(s.free) + len(options.actuators)
     x0 = jnp.zeros((N, n_unknowns))
     start = time.perf_counter()
@@ -103,7 +107,7 @@ def run(src: str | None) -> dict:
                                              env.get("PYTHONPATH", "")])
     rows = {}
     for name in MODELS:
-        for program in PROGRAMS:
+        for program in PROGRAMS[name]:
             out = subprocess.run([sys.executable, __file__, "--one", name, program], env=env,
                                  capture_output=True, text=True, check=True)
             rows[f"{name}/{program}"] = json.loads(out.stdout.strip().splitlines()[-1])

@@ -97,6 +97,40 @@ def test_reaction_and_its_derivative_in_the_prescribed_value():
     assert float(dR(jnp.asarray([theta]))[0]) == pytest.approx(fd, rel=1e-6)
 
 
+def test_reactions_beside_free_coordinates_and_their_derivatives(ball_model):
+    # Flexion prescribed, the other two rotations free: the reaction's derivative comes from
+    # the tangent's prescribed rows and one derivative of the generalized forces, by jacfwd
+    # and by grad (its transpose), against central differences of solve_equilibrium.
+    from conftest import BALL_YAML
+
+    doc = spec_dict(BALL_YAML)
+    doc["joints"]["knee"]["coordinates"]["flexion"]["mode"] = "prescribed"
+    model = build(doc, "ball-prescribed")
+    path = "elements.ACL.law.stiffness"
+    f = ligsim.equilibrium_function(model, [path], ["reaction", "q"], loads=list(BALL_LOADS),
+                                    **SOLVE)
+    loads = jnp.asarray(list(BALL_LOADS.values()))
+    flexion = jnp.asarray([0.2])
+    reaction = lambda v, th: f(v, loads, th)["reaction"][0]  # noqa: E731
+    d_values, d_flexion = jax.jacfwd(reaction, argnums=(0, 1))(f.values0, flexion)
+    g_values, g_flexion = jax.grad(reaction, argnums=(0, 1))(f.values0, flexion)
+    np.testing.assert_allclose(g_values, d_values, rtol=1e-10)
+    np.testing.assert_allclose(g_flexion, d_flexion, rtol=1e-10)
+
+    def solved(k_si, th):
+        edited = model.replace({path: k_si / model.location(path).scale})
+        eq = ligsim.solve_equilibrium(edited, prescribed={"flexion": th}, loads=BALL_LOADS,
+                                      **SOLVE)
+        return float(eq.reaction.values[0, 0])
+
+    k, h_k, h_th = float(f.values0[0]), 1e-1, 1e-6
+    fd_k = (solved(k + h_k, 0.2) - solved(k - h_k, 0.2)) / (2 * h_k)
+    fd_th = (solved(k, 0.2 + h_th) - solved(k, 0.2 - h_th)) / (2 * h_th)
+    assert abs(float(reaction(f.values0, flexion))) > 1e-3  # a reaction worth testing
+    assert float(d_values[0]) == pytest.approx(fd_k, rel=1e-5)
+    assert float(d_flexion[0]) == pytest.approx(fd_th, rel=1e-5)
+
+
 def test_scalar_objective_is_differentiable_under_jit(hinge_model):
     f = ligsim.equilibrium_function(hinge_model, ["elements.lig.law.stiffness"], ["q"],
                                     **SOLVE)

@@ -54,3 +54,33 @@ def test_an_unknown_globalization_is_refused_in_one_line():
     with pytest.raises(ValueError, match=r"^globalization: must be 'residual' or 'natural'; "
                                          r"got 'armijo'$"):
         NewtonOptions(globalization="armijo")
+
+
+@pytest.mark.parametrize("globalization", ["residual", "natural"])
+def test_a_converged_solve_returns_the_tangent_at_its_solution(globalization):
+    # The implicit derivative (ligsim.solvers.equilibrium) solves with the tangent Newton
+    # ended with: it must be the tangent at the returned x, also when the last step was
+    # backtracked (arctan from far away overshoots and halves).
+    def residual(x):
+        return jnp.arctan(x - jnp.array([8.0, -12.0])) + 0.05 * (x - jnp.array([8.0, -12.0]))
+
+    options = NewtonOptions(globalization=globalization)
+    x, info = jax.jit(lambda x0: newton_solve(residual, x0, jnp.full(2, 1e-12),
+                                              jnp.full(2, 50.0), options))(jnp.zeros(2))
+    assert int(info["status"]) == Status.CONVERGED
+    np.testing.assert_allclose(np.asarray(info["tangent"]), np.asarray(jax.jacfwd(residual)(x)),
+                               rtol=1e-12)
+    assert info["extra"].shape == (0, 2)
+
+
+def test_no_iterations_still_reports_the_start():
+    # max_iter 0: the start's residual and status, as before any step.
+    residual = lambda x: x - 1.0  # noqa: E731
+    for x0, status in ((jnp.array([1.0]), Status.CONVERGED), (jnp.array([0.0]),
+                                                               Status.MAX_ITERATIONS)):
+        x, info = newton_solve(residual, x0, jnp.full(1, 1e-9), jnp.full(1, 1.0),
+                               NewtonOptions(max_iter=0))
+        assert int(info["status"]) == status and int(info["iterations"]) == 0
+        np.testing.assert_allclose(np.asarray(info["residual"]), np.asarray(x0 - 1.0),
+                                   rtol=1e-15)
+        np.testing.assert_array_equal(np.asarray(x), np.asarray(x0))

@@ -198,10 +198,7 @@ def _newton(structure, options, params, slack, q_base, load_values, x0, max_iter
     limit = jnp.where(rotation, options.newton.max_rotation_step,
                       options.newton.max_translation_step)
     limit = limit.at[len(structure.free):].set(1e4)  # tensions may move 10 kN per step
-    x, info = newton_solve(residual, x0, tol, limit, options.newton, linearize, max_iter)
-    if options.newton.globalization == "natural":  # its last tangent is one step behind
-        _, info["tangent"], info["extra"] = linearize(x)
-    return x, info
+    return newton_solve(residual, x0, tol, limit, options.newton, linearize, max_iter)
 
 
 @partial(jax.custom_jvp, nondiff_argnums=(0, 1))

@@ -145,22 +145,24 @@ def uses_lapack(options: NewtonOptions) -> bool:
 
 def _natural_body(linear: Callable, scaled: Callable, done: Callable, step_limit: Array,
                   line_search: int) -> Callable:
-    """One iteration of Newton globalized by the natural monotonicity test (Deuflhard).
+    """One trip of Newton globalized by the natural monotonicity test (Deuflhard).
 
     The full Newton step ``d = -J^-1 r``, clipped to the step limits, is halved until
     ``|J^-1 r(x + λ d)| <= (1 - λ/4) |J^-1 r(x)|`` in step-limit units, λ being the
-    fraction of the full step taken (the halving times the clip). ``linear``, ``scaled``,
-    ``done`` and the state tuple are :func:`newton_solve`'s; the tangent is taken at every
-    iterate (three solves with it per trial: cheap for the small systems here).
+    fraction of the full step taken (the halving times the clip), with ``J`` the tangent at
+    ``x``. Trips as in :func:`newton_solve`: a step linearizes at its trial point, and a
+    backtracked step is followed by a linearization where it ended. ``linear``,
+    ``scaled``, ``done`` and the state tuple are :func:`newton_solve`'s.
     """
 
     def body(state):
-        x, r, _, valid, damping, it, status = state
-        _, tangent = linear(x)
+        x, r, tangent, valid, damping, it, status = state
         jac = tangent[0]
+        stepping = valid & (status < 0)
         full = jnp.linalg.solve(jac, -r)
         size = jnp.linalg.norm(full / step_limit)
         clip = jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(full), 1e-300)))
+        r_z, tangent_z = linear(jnp.where(stepping, x + clip * full, x))
 
         def level(r_t):  # the simplified Newton correction's scaled size
             bar = jnp.linalg.norm(jnp.linalg.solve(jac, r_t) / step_limit)
@@ -169,24 +171,44 @@ def _natural_body(linear: Callable, scaled: Callable, done: Callable, step_limit
         def short(search):
             alpha, r_a, k = search
             fails = level(r_a) > (1.0 - alpha * clip / 4.0) * size
-            return fails & (k < line_search) & (status < 0)
+            return fails & (k < line_search) & stepping
 
         def halve(search):
             alpha, _, k = search
             return alpha / 2, scaled(x + alpha / 2 * clip * full), k + 1
 
-        r_t = scaled(x + clip * full)
-        alpha, r_a, _ = jax.lax.while_loop(short, halve, (1.0, r_t, 0))
-        accepted = jnp.isfinite(size) & (level(r_a) <= (1.0 - alpha * clip / 4.0) * size)
+        alpha, r_a, k = jax.lax.while_loop(short, halve, (1.0, r_z, 0))
+        accepted = (stepping & jnp.isfinite(size)
+                    & (level(r_a) <= (1.0 - alpha * clip / 4.0) * size))
+        whole = accepted & (k == 0)
         x_new = jnp.where(accepted, x + alpha * clip * full, x)
         r_new = jnp.where(accepted, r_a, r)
-        status = jnp.where(
+        moved = jnp.where(
             ~jnp.all(jnp.isfinite(r_new)), int(Status.NOT_FINITE),
             jnp.where(done(r_new), int(Status.CONVERGED),
                       jnp.where(accepted, -1, int(Status.STALLED))))
-        return x_new, r_new, tangent, valid, damping, it + 1, status
+        return _bookkeeping(x_new, r_new, r_z, tangent, tangent_z, damping, it, status,
+                            moved, stepping, accepted, whole, done)
 
     return body
+
+
+def _bookkeeping(x_new, r_new, r_z, tangent, tangent_z, damping, it, status, moved, stepping,
+                 accepted, whole, done) -> tuple:
+    """The next state of a trip (see :func:`newton_solve`): what a step or a trip at x gives.
+
+    A trip at ``x`` itself gives its residual (the first one) and, before the first step, its
+    status. The tangent stays valid after a full step (taken at x_new) and a rejected one (x
+    unchanged); a backtracked step needs a linearization at x_new first.
+    """
+    r_new = jnp.where(stepping, r_new, r_z)
+    start = jnp.where(~jnp.all(jnp.isfinite(r_z)), int(Status.NOT_FINITE),
+                      jnp.where(done(r_z), int(Status.CONVERGED), -1))
+    status = jnp.where(stepping, moved, jnp.where(status < 0, start, status))
+    keep = whole | ~stepping
+    tangent = jax.tree.map(lambda new, old: jnp.where(keep, new, old), tangent_z, tangent)
+    valid = ~stepping | whole | ~accepted
+    return x_new, r_new, tangent, valid, damping, it + stepping, status
 
 
 def newton_solve(
@@ -199,6 +221,13 @@ def newton_solve(
     max_iter: Array | None = None,
 ) -> tuple[Array, dict[str, Array]]:
     """Drive ``residual(x)`` to within ``tolerance`` componentwise.
+
+    The solve is a loop of trips, each with one linearization: at the start (which gives
+    the first residual), then at each step's trial point, which a full step accepts, so
+    the next step has its tangent. A backtracked step (its trials by residuals only) is
+    followed by a trip that linearizes where it ended and takes no step; so is a
+    convergence by a backtracked step, so that a converged solve always ends with the
+    tangent at its solution. The program holds one linearization and one residual.
 
     Parameters
     ----------
@@ -215,9 +244,7 @@ def newton_solve(
         ``x (n,) -> (r (n,), dr/dx (n, n))`` or ``(r, dr/dx, extra)`` in one pass (closed
         form; ``extra`` (m, n): any other rows taken with the tangent); forward-mode
         autodiff of ``residual`` when omitted. Exact Newton: every step uses the tangent at
-        the current point. The residual globalization linearizes once per iteration, at its
-        trial point (which a full step accepts); a backtracked step costs one more
-        linearization, at the point it reached.
+        the current point.
     max_iter : int array, optional
         The iteration limit as a traced value, in place of ``options.max_iter``: solves
         that differ only in their limit then share one compiled program.
@@ -227,9 +254,8 @@ def newton_solve(
     x : array, shape (n,)
     info : dict
         ``status`` (:class:`Status` as float), ``iterations`` (float), ``residual``
-        (r at x, N or N·m), ``tangent`` (dr/dx (n, n) at the last linearization) and
-        ``extra`` (its extra rows, (m, n); (0, n) without). With the residual
-        globalization the last linearization of a converged solve is at ``x``.
+        (r at x, N or N·m), ``tangent`` (dr/dx (n, n) at the last linearization: at ``x``
+        when converged) and ``extra`` (its extra rows, (m, n); (0, n) without).
     """
     scaled = lambda x: residual(x) / tolerance  # noqa: E731
     limit = options.max_iter if max_iter is None else max_iter
@@ -257,10 +283,8 @@ def newton_solve(
 
     def body(state):
         # One linearization per trip: at the trial point x + d while the tangent at x is at
-        # hand (valid), which on a full step is also the next iterate's tangent; else at x
-        # itself, a trip that takes no step. One linearization in the program, not one per
-        # branch, and no batch-wide choice: under vmap every condition runs its own
-        # sequence, with the iterates it has when solved alone.
+        # hand (valid), else at x itself (a trip that takes no step). No batch-wide choice:
+        # under vmap every condition runs its own trips, with the iterates it has alone.
         x, r, tangent, valid, damping, it, status = state
         jac = tangent[0]
         stepping = valid & (status < 0)
@@ -295,27 +319,12 @@ def newton_solve(
             jnp.where(done(r_new), int(Status.CONVERGED),
                       jnp.where(damping >= 1e10, int(Status.STALLED), -1)),
         )
-        # A trip at x itself gives its residual (the first one) and, before the first step,
-        # its status.
-        r_new = jnp.where(stepping, r_new, r_z)
-        start = jnp.where(
-            ~jnp.all(jnp.isfinite(r_z)), int(Status.NOT_FINITE),
-            jnp.where(done(r_z), int(Status.CONVERGED), -1))
-        status = jnp.where(stepping, moved, jnp.where(status < 0, start, status))
-        # The tangent stays valid on a full step (taken at x_new) and on a rejected one (x
-        # unchanged); a backtracked step needs a linearization at x_new first.
-        keep = whole | ~stepping
-        tangent = jax.tree.map(lambda new, old: jnp.where(keep, new, old), tangent_z, tangent)
-        valid = ~stepping | whole | ~accepted
-        return x_new, r_new, tangent, valid, damping, it + stepping, status
+        return _bookkeeping(x_new, r_new, r_z, tangent, tangent_z, damping, it, status,
+                            moved, stepping, accepted, whole, done)
 
-    r0, status0 = jnp.zeros_like(x0), jnp.asarray(-1)  # the first trip computes them
     if options.globalization == "natural":
         body = _natural_body(linear, scaled, done, step_limit, options.line_search)
-        cond = lambda state: (state[5] < limit) & (state[6] < 0)  # noqa: E731
-        r0 = scaled(x0)
-        status0 = jnp.where(done(r0), int(Status.CONVERGED),
-                            jnp.where(jnp.all(jnp.isfinite(r0)), -1, int(Status.NOT_FINITE)))
+    r0, status0 = jnp.zeros_like(x0), jnp.asarray(-1)  # the first trip computes them
     # The shapes of the tangent and its extra rows, without computing them.
     tangent0 = jax.tree.map(lambda a: jnp.zeros(a.shape, a.dtype),
                             jax.eval_shape(lambda y: linear(y)[1], x0))

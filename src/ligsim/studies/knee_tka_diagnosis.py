@@ -16,6 +16,8 @@ tension, not its strain (``d eps = -0.1 F / ((k/L0 + K_joint) L0)`` for a +10 % 
 
 from __future__ import annotations
 
+from functools import partial
+
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -147,18 +149,33 @@ def _group_q(structure, params, slack):
     return group_forces
 
 
+@partial(jax.jit, static_argnums=0)
+def _group_forces_and_stiffness(structure, params, slack, q):
+    """Each group's generalized forces (n, n_groups, n_coords) and their q-derivatives.
+
+    Params are arguments, not constants of the program, so variants of one structure share
+    one compile.
+    """
+
+    def both(x):
+        fun = _group_q(structure, params, slack)
+        return fun(x), jax.jacfwd(fun)(x)
+
+    return jax.vmap(both)(q)
+
+
 def moment_shares(result) -> pd.DataFrame:
     """Per frame, group and DOF (VV, IE): generalized force (N*m) and stiffness (N*m/rad)."""
     model = result.model
     s = model.structure
     params = {k: jnp.asarray(v) for k, v in model.params.items()}
     slack = slack_lengths(s, params)
-    fun = _group_q(s, params, slack)
-    both = jax.jit(lambda q: (fun(q), jax.jacfwd(fun)(q)))
+    forces, stiffness = (np.asarray(a) for a in _group_forces_and_stiffness(
+        s, params, slack, jnp.asarray(result.out["q"])))
     cols = {d: s.coordinate_names.index(c) for d, c in DOFS.items()}
     rows = []
-    for i, q in enumerate(result.out["q"]):
-        qg, kg = (np.asarray(a) for a in both(jnp.asarray(q)))
+    for i in range(len(result.flexion)):
+        qg, kg = forces[i], stiffness[i]
         for g, name in enumerate(GROUPS):
             for dof, c in cols.items():
                 rows.append({"variant": result.variant,
