@@ -150,45 +150,52 @@ def _natural_body(linear: Callable, scaled: Callable, done: Callable, step_limit
     The full Newton step ``d = -J^-1 r``, clipped to the step limits, is halved until
     ``|J^-1 r(x + λ d)| <= (1 - λ/4) |J^-1 r(x)|`` in step-limit units, λ being the
     fraction of the full step taken (the halving times the clip), with ``J`` the tangent at
-    ``x``. Trips as in :func:`newton_solve`: a step linearizes at its trial point, and a
-    backtracked step is followed by a linearization where it ended. ``linear``,
+    ``x``. Each trip linearizes at ``x`` (three solves with the tangent per trial: cheap for
+    the small systems here) and takes one step, its trials by residuals; a converged solve
+    takes one trip more, without a step, for the tangent at its solution. ``linear``,
     ``scaled``, ``done`` and the state tuple are :func:`newton_solve`'s.
     """
 
     def body(state):
-        x, r, tangent, valid, damping, it, status = state
+        x, r, _, valid, damping, it, status = state
+        r_x, tangent = linear(x)
+        # The first trip gives the first residual and the start's status.
+        first = (it == 0) & ~valid & (status < 0)
+        r = jnp.where(first, r_x, r)
+        start = jnp.where(~jnp.all(jnp.isfinite(r_x)), int(Status.NOT_FINITE),
+                          jnp.where(done(r_x), int(Status.CONVERGED), -1))
+        status = jnp.where(first, start, status)
+        stepping = status < 0
         jac = tangent[0]
-        stepping = valid & (status < 0)
         full = jnp.linalg.solve(jac, -r)
         size = jnp.linalg.norm(full / step_limit)
         clip = jnp.minimum(1.0, jnp.min(step_limit / jnp.maximum(jnp.abs(full), 1e-300)))
-        r_z, tangent_z = linear(jnp.where(stepping, x + clip * full, x))
 
         def level(r_t):  # the simplified Newton correction's scaled size
             bar = jnp.linalg.norm(jnp.linalg.solve(jac, r_t) / step_limit)
             return jnp.where(jnp.all(jnp.isfinite(r_t)), bar, jnp.inf)
 
-        def short(search):
+        def short(search):  # k = -1: the full step is not tried yet
             alpha, r_a, k = search
             fails = level(r_a) > (1.0 - alpha * clip / 4.0) * size
-            return fails & (k < line_search) & stepping
+            return ((k < 0) | (fails & (k < line_search))) & stepping
 
         def halve(search):
             alpha, _, k = search
-            return alpha / 2, scaled(x + alpha / 2 * clip * full), k + 1
+            alpha = jnp.where(k < 0, 1.0, alpha / 2)
+            return alpha, scaled(x + alpha * clip * full), k + 1
 
-        alpha, r_a, k = jax.lax.while_loop(short, halve, (1.0, r_z, 0))
+        alpha, r_a, _ = jax.lax.while_loop(short, halve, (2.0, r, -1))
         accepted = (stepping & jnp.isfinite(size)
                     & (level(r_a) <= (1.0 - alpha * clip / 4.0) * size))
-        whole = accepted & (k == 0)
         x_new = jnp.where(accepted, x + alpha * clip * full, x)
         r_new = jnp.where(accepted, r_a, r)
         moved = jnp.where(
             ~jnp.all(jnp.isfinite(r_new)), int(Status.NOT_FINITE),
             jnp.where(done(r_new), int(Status.CONVERGED),
                       jnp.where(accepted, -1, int(Status.STALLED))))
-        return _bookkeeping(x_new, r_new, r_z, tangent, tangent_z, damping, it, status,
-                            moved, stepping, accepted, whole, done)
+        status = jnp.where(stepping, moved, status)
+        return x_new, r_new, tangent, ~accepted, damping, it + stepping, status
 
     return body
 
