@@ -100,13 +100,13 @@ def measure(name: str, program: str) -> dict:
             "unknowns": n_unknowns, "contacts": len(s.contacts), "numpy": np.__version__}
 
 
-def run(src: str | None) -> dict:
+def run(src: str | None, models=MODELS) -> dict:
     env = dict(os.environ, LIGSIM_CACHE_DIR="")
     if src:
         env["PYTHONPATH"] = os.pathsep.join([str(Path(src).resolve()),
                                              env.get("PYTHONPATH", "")])
     rows = {}
-    for name in MODELS:
+    for name in models:
         for program in PROGRAMS[name]:
             out = subprocess.run([sys.executable, __file__, "--one", name, program], env=env,
                                  capture_output=True, text=True, check=True)
@@ -123,14 +123,15 @@ def main() -> None:
     parser.add_argument("--label", default="this tree", help="name of the measured column")
     parser.add_argument("--before-label", default="before")
     parser.add_argument("--no-write", action="store_true", help="print only")
+    parser.add_argument("--models", nargs="+", choices=MODELS, default=MODELS)
     parser.add_argument("--one", nargs=2, help=argparse.SUPPRESS)
     args = parser.parse_args()
     if args.one:
         print(json.dumps(measure(*args.one)))
         return
     load0 = os.getloadavg()
-    before = run(args.before) if args.before else None
-    after = run(args.src)
+    before = run(args.before, args.models) if args.before else None
+    after = run(args.src, args.models)
     load1 = os.getloadavg()
     head = "| model | program | unknowns | contacts |"
     sep = "| --- | --- | --- | --- |"

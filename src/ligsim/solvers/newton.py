@@ -229,12 +229,14 @@ def newton_solve(
 ) -> tuple[Array, dict[str, Array]]:
     """Drive ``residual(x)`` to within ``tolerance`` componentwise.
 
-    The solve is a loop of trips, each with one linearization: at the start (which gives
-    the first residual), then at each step's trial point, which a full step accepts, so
-    the next step has its tangent. A backtracked step (its trials by residuals only) is
-    followed by a trip that linearizes where it ended and takes no step; so is a
-    convergence by a backtracked step, so that a converged solve always ends with the
-    tangent at its solution. The program holds one linearization and one residual.
+    The solve is a loop of trips, each with one linearization; the program holds one
+    linearization and one residual. The residual globalization linearizes at the start
+    (which gives the first residual), then at each step's trial point, which a full step
+    accepts, so the next step has its tangent; a backtracked step (its trials by residuals
+    only) is followed by a trip that linearizes where it ended and takes no step. The
+    natural one linearizes at the current point each trip (its steps backtrack often, and
+    its trials are residuals). Either way a converged solve ends with one more trip if its
+    last linearization was not at its solution, so it returns the tangent there.
 
     Parameters
     ----------
