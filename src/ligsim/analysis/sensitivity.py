@@ -103,8 +103,8 @@ def batch_derivatives(
 ) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray]]:
     """Equilibria of ``n`` conditions and their implicit derivatives in ``parameters``.
 
-    The conditions are solved together (they share the solver's linearization choice, as
-    in :func:`ligsim.solve_equilibrium`), each from its own ``start``.
+    The conditions are solved together (one program; each condition runs its own iterates,
+    as in :func:`ligsim.solve_equilibrium`), each from its own ``start``.
 
     Parameters
     ----------

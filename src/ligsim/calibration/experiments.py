@@ -245,8 +245,8 @@ def batch_equilibrium(model: Any, *, prescribed: Mapping[str, Any] | None = None
     """A batch of conditions' equilibria as a pure JAX function of the SI params dict.
 
     The building block of a :class:`FunctionExperiment` whose conditions are solved
-    together: the batch shares the solver's linearization choice, as
-    :func:`ligsim.solve_equilibrium` does, so the equilibria equal that function's.
+    together, each condition with its own iterates, as in :func:`ligsim.solve_equilibrium`,
+    so the equilibria equal that function's.
     ``prescribed`` (rad, m) and ``loads`` (N, N·m) as in :func:`ligsim.solve_equilibrium`;
     derivatives in the params by the implicit function theorem.
 

@@ -443,9 +443,8 @@ def _solve_sharded(structure: Structure, options: SolverOptions, params: Mapping
     Every chunk has one of :data:`CHUNK_SIZES` (a short one is padded by repeating its last
     condition), so batches of any size reuse the same few compiled programs. XLA releases
     the GIL while it runs, so :func:`concurrent_chunks` chunks run at once. Padding cannot
-    change a condition's iterates: the batch shares only where Newton linearizes, not what
-    it computes. A compile longer than a second shows ``compiling <label> solver…`` on a
-    terminal.
+    change a condition's iterates: each condition of a batch runs its own. A compile longer
+    than a second shows ``compiling <label> solver…`` on a terminal.
     """
     n = conditions[0].shape[0]
     per = dict(per_condition) if per_condition else None
