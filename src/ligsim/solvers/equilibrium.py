@@ -130,15 +130,16 @@ def _solve_one(structure, options, params, slack, q_base, load_values, x0,
     theorem (:func:`_equilibrium`), never from the iterations.
     """
     n_free = len(structure.free)
-    if list(structure.free) + [a[1] for a in options.actuators]:
+    equations, prescribed = _balanced(structure, options)
+    if equations.size:
         x, reactions, info = _equilibrium(structure, options, params, slack, q_base,
                                           load_values, x0, max_iter)
     else:
         x = x0
         info = {"status": jnp.asarray(0.0), "iterations": jnp.asarray(0.0),
                 "residual": jnp.zeros(0)}
-        total = _generalized_forces(structure, params, q_base, load_values, slack)
-        reactions = -total[jnp.asarray(structure.prescribed, int)]
+        total = _all_forces(structure, options, params, slack, q_base, load_values, x)
+        reactions = -total[prescribed]
     q, params = _state_of(structure, options, params, q_base, x)
     lengths = _lengths(structure, params, q)
     return {
@@ -180,8 +181,7 @@ def _newton(structure, options, params, slack, q_base, load_values, x0, max_iter
     act_elements = jnp.asarray([a[0] for a in options.actuators], int)
 
     def residual(x):
-        q, p = _state_of(structure, options, params, q_base, x)
-        return _generalized_forces(structure, p, q, load_values, slack)[equations]
+        return _all_forces(structure, options, params, slack, q_base, load_values, x)[equations]
 
     def linearize(x):
         q, p = _state_of(structure, options, params, q_base, x)
@@ -201,6 +201,10 @@ def _newton(structure, options, params, slack, q_base, load_values, x0, max_iter
     return newton_solve(residual, x0, tol, limit, options.newton, linearize, max_iter)
 
 
+#: What :func:`_equilibrium` returns of Newton's info (the tangent stays inside).
+_INFO = ("status", "iterations", "residual")
+
+
 @partial(jax.custom_jvp, nondiff_argnums=(0, 1))
 def _equilibrium(structure, options, params, slack, q_base, load_values, x0, max_iter):
     """``(x, reactions, info)`` of one condition, differentiable by the implicit function.
@@ -216,7 +220,7 @@ def _equilibrium(structure, options, params, slack, q_base, load_values, x0, max
     if prescribed.size:  # only prescribed coordinates have reactions
         total = _all_forces(structure, options, params, slack, q_base, load_values, x)
         reactions = -total[prescribed]
-    return x, reactions, {k: info[k] for k in ("status", "iterations", "residual")}
+    return x, reactions, {k: info[k] for k in _INFO}
 
 
 def _all_forces(structure, options, params, slack, q_base, load_values, x):
@@ -238,7 +242,7 @@ def _equilibrium_jvp(structure, options, primals, tangents):
     if prescribed.size:
         reactions = -total[prescribed]
         d_reactions = -(d_total[prescribed] + info["extra"] @ dx)
-    out_info = {k: info[k] for k in ("status", "iterations", "residual")}
+    out_info = {k: info[k] for k in _INFO}
     zeros = jax.tree.map(jnp.zeros_like, out_info)
     return (x, reactions, out_info), (dx, d_reactions, zeros)
 

@@ -162,9 +162,7 @@ def _natural_body(linear: Callable, scaled: Callable, done: Callable, step_limit
         # The first trip gives the first residual and the start's status.
         first = (it == 0) & ~valid & (status < 0)
         r = jnp.where(first, r_x, r)
-        start = jnp.where(~jnp.all(jnp.isfinite(r_x)), int(Status.NOT_FINITE),
-                          jnp.where(done(r_x), int(Status.CONVERGED), -1))
-        status = jnp.where(first, start, status)
+        status = jnp.where(first, _status_at(r_x, done), status)
         stepping = status < 0
         jac = tangent[0]
         full = jnp.linalg.solve(jac, -r)
@@ -200,22 +198,10 @@ def _natural_body(linear: Callable, scaled: Callable, done: Callable, step_limit
     return body
 
 
-def _bookkeeping(x_new, r_new, r_z, tangent, tangent_z, damping, it, status, moved, stepping,
-                 accepted, whole, done) -> tuple:
-    """The next state of a trip (see :func:`newton_solve`): what a step or a trip at x gives.
-
-    A trip at ``x`` itself gives its residual (the first one) and, before the first step, its
-    status. The tangent stays valid after a full step (taken at x_new) and a rejected one (x
-    unchanged); a backtracked step needs a linearization at x_new first.
-    """
-    r_new = jnp.where(stepping, r_new, r_z)
-    start = jnp.where(~jnp.all(jnp.isfinite(r_z)), int(Status.NOT_FINITE),
-                      jnp.where(done(r_z), int(Status.CONVERGED), -1))
-    status = jnp.where(stepping, moved, jnp.where(status < 0, start, status))
-    keep = whole | ~stepping
-    tangent = jax.tree.map(lambda new, old: jnp.where(keep, new, old), tangent_z, tangent)
-    valid = ~stepping | whole | ~accepted
-    return x_new, r_new, tangent, valid, damping, it + stepping, status
+def _status_at(r: Array, done: Callable) -> Array:
+    """Status of a point with scaled residual ``r``: not finite, converged or -1 (running)."""
+    return jnp.where(~jnp.all(jnp.isfinite(r)), int(Status.NOT_FINITE),
+                     jnp.where(done(r), int(Status.CONVERGED), -1))
 
 
 def newton_solve(
@@ -328,8 +314,16 @@ def newton_solve(
             jnp.where(done(r_new), int(Status.CONVERGED),
                       jnp.where(damping >= 1e10, int(Status.STALLED), -1)),
         )
-        return _bookkeeping(x_new, r_new, r_z, tangent, tangent_z, damping, it, status,
-                            moved, stepping, accepted, whole, done)
+        # A trip at x itself gives its residual (the first one) and, before the first step,
+        # its status. The tangent stays valid after a full step (taken at x_new) and a
+        # rejected one (x unchanged); a backtracked step needs a linearization at x_new.
+        r_new = jnp.where(stepping, r_new, r_z)
+        status = jnp.where(stepping, moved,
+                           jnp.where(status < 0, _status_at(r_z, done), status))
+        keep = whole | ~stepping
+        tangent = jax.tree.map(lambda new, old: jnp.where(keep, new, old), tangent_z, tangent)
+        valid = ~stepping | whole | ~accepted
+        return x_new, r_new, tangent, valid, damping, it + stepping, status
 
     if options.globalization == "natural":
         body = _natural_body(linear, scaled, done, step_limit, options.line_search)
